@@ -10,7 +10,8 @@
 //
 // Per scenario: agent-steps/s on 1 and 2 threads, rays per agent step, share of time inside
 // Embree, minimum distance, overlap counts, time to goal, path-length ratio.
-// SYNMOV_BENCH_QUICK=1 runs the small sizes only.
+// SYNMOV_BENCH_QUICK=1 runs the small sizes only; arguments pick scenarios by name ("circle",
+// "N=1000", "corridor"); --speed runs the timings only.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -47,6 +48,9 @@ struct Setup {
   double leader_speed = 1.2;
   // Goals are lines x = goal.x (the attractor slides along with the agent's y): lanes free.
   bool line_goal = false;
+  // Agents leave the scene when they reach their goal (the corridor's ends are exits: a goal
+  // line 1 m before a closed end cannot hold a hundred people).
+  bool leave_at_goal = false;
   double pref_speed = 1.0, dt = 0.25, goal_radius = 1.0;
   int max_steps = 1000;
 };
@@ -115,8 +119,16 @@ void drive_leaders(const Setup& s, Built& b, double dt) {
 bool all_reached(const Setup& s, const CrowdCore& c) {
   const auto& a = c.agents();
   for (std::size_t i = 0; i < a.size(); ++i)
-    if (goal_distance(s, i, a.x[i], a.y[i]) > s.goal_radius) return false;
+    if (c.active(i) && goal_distance(s, i, a.x[i], a.y[i]) > s.goal_radius) return false;
   return true;
+}
+
+// Takes out the agents that reached their goal, where the scenario's goals are exits.
+void leave(const Setup& s, CrowdCore& c) {
+  if (!s.leave_at_goal) return;
+  const auto& a = c.agents();
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (c.active(i) && goal_distance(s, i, a.x[i], a.y[i]) <= s.goal_radius) c.deactivate(i);
 }
 
 double cpu_now() {
@@ -128,7 +140,7 @@ double cpu_now() {
 struct Timed {
   double seconds = 0;      // wall time inside step()
   double cpu_seconds = 0;  // process CPU time inside step() (all threads)
-  std::uint64_t agent_steps = 0, rays = 0;
+  std::uint64_t agent_steps = 0, rays = 0, candidates = 0;
   double embree_seconds = 0;
   int steps = 0;
   std::string hash;
@@ -148,11 +160,13 @@ Timed timed_run(const Setup& s, int threads, bool profile) {
     b.core->step(s.dt, threads);
     stepping += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     cpu += cpu_now() - c0;
+    leave(s, *b.core);
   }
   t.seconds = stepping;
   t.cpu_seconds = cpu;
   t.agent_steps = b.core->total_stats().agent_steps;
   t.rays = b.core->total_stats().rays;
+  t.candidates = b.core->total_stats().candidates;
   t.embree_seconds = b.core->total_stats().embree_seconds;
   t.hash = b.core->state_hash();
   return t;
@@ -168,7 +182,7 @@ struct Quality {
   double path_ratio = 0;  // mean path length / straight distance
 };
 
-// Pairs closer than 2r, found through a sorted grid of cell 2r.
+// Pairs of active agents closer than 2r, found through a sorted grid of cell 2r.
 void pair_stats(const CrowdCore& c, Quality& q) {
   const auto& a = c.agents();
   const double r = c.params().radius, cell = 2 * r;
@@ -177,25 +191,26 @@ void pair_stats(const CrowdCore& c, Quality& q) {
     return (std::int64_t(std::floor(y / cell)) << 32) + std::int64_t(std::floor(x / cell) + 1e9);
   };
   for (std::size_t i = 0; i < a.size(); ++i)
-    keys.push_back({key(a.x[i], a.y[i]), std::uint32_t(i)});
+    if (c.active(i)) keys.push_back({key(a.x[i], a.y[i]), std::uint32_t(i)});
   std::sort(keys.begin(), keys.end());
   for (std::size_t i = 0; i < a.size(); ++i)
-    for (int dy = -1; dy <= 1; ++dy)
-      for (int dx = -1; dx <= 1; ++dx) {
-        const std::int64_t k = key(a.x[i] + dx * cell, a.y[i] + dy * cell);
-        auto it = std::lower_bound(keys.begin(), keys.end(), std::make_pair(k, std::uint32_t(0)));
-        for (; it != keys.end() && it->first == k; ++it) {
-          const std::uint32_t j = it->second;
-          if (j <= i) continue;
-          const double d = std::hypot(a.x[i] - a.x[j], a.y[i] - a.y[j]);
-          q.min_distance = std::min(q.min_distance, d);
-          if (d < 2 * r) {
-            ++q.overlaps;
-            if (d < 0.9 * 2 * r) ++q.overlaps10;
-            q.max_overlap = std::max(q.max_overlap, (2 * r - d) / (2 * r));
+    if (c.active(i))
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const std::int64_t k = key(a.x[i] + dx * cell, a.y[i] + dy * cell);
+          auto it = std::lower_bound(keys.begin(), keys.end(), std::make_pair(k, std::uint32_t(0)));
+          for (; it != keys.end() && it->first == k; ++it) {
+            const std::uint32_t j = it->second;
+            if (j <= i) continue;
+            const double d = std::hypot(a.x[i] - a.x[j], a.y[i] - a.y[j]);
+            q.min_distance = std::min(q.min_distance, d);
+            if (d < 2 * r) {
+              ++q.overlaps;
+              if (d < 0.9 * 2 * r) ++q.overlaps10;
+              q.max_overlap = std::max(q.max_overlap, (2 * r - d) / (2 * r));
+            }
           }
         }
-      }
 }
 
 Quality quality_run(const Setup& s) {
@@ -218,6 +233,7 @@ Quality quality_run(const Setup& s) {
       else
         all = false;
     }
+    leave(s, *b.core);
     pair_stats(*b.core, q);
     if (all) break;
   }
@@ -302,6 +318,7 @@ Setup corridor(int n) {
   s.dt = 0.04;
   s.goal_radius = 0.5;
   s.line_goal = true;
+  s.leave_at_goal = true;
   s.max_steps = 4000;
   return s;
 }
@@ -340,46 +357,65 @@ Setup bottleneck(int n) {
 
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
   const bool quick = std::getenv("SYNMOV_BENCH_QUICK") != nullptr;
-  std::vector<Setup> setups;
+  // Optional arguments: scenario names to run (a name is run when it contains an argument).
+  // --speed: the 1- and 2-thread timings only (no Embree profile, no quality run).
+  std::vector<std::string> only;
+  bool speed_only = false;
+  for (int k = 1; k < argc; ++k) {
+    if (std::string(argv[k]) == "--speed")
+      speed_only = true;
+    else
+      only.push_back(argv[k]);
+  }
+  std::vector<Setup> all;
   for (int n : quick ? std::vector<int>{250} : std::vector<int>{250, 1000, 5000})
-    setups.push_back(circle(n));
-  setups.push_back(corridor(quick ? 40 : 100));
-  setups.push_back(bottleneck(quick ? 40 : 100));
+    all.push_back(circle(n));
+  all.push_back(corridor(quick ? 40 : 100));
+  all.push_back(bottleneck(quick ? 40 : 100));
+  std::vector<Setup> setups;
+  for (auto& s : all)
+    if (only.empty() || std::any_of(only.begin(), only.end(), [&](const std::string& o) {
+          return s.name.find(o) != std::string::npos;
+        }))
+      setups.push_back(std::move(s));
 
   synmov::bench::print_header("crowd: co-field dynamics vs RVO2 (ORCA) figures");
   std::printf(
       "RVO2 reference (circle, radius 1.5, speed 1, 10 neighbours, dt 0.25): %.0f ns/agent-step "
       "1 thread (%.2f M/s), %.2f M/s 2 threads, overlaps up to %.2f of a diameter\n\n",
       kRvoNsPerAgentStep1, 1e3 / kRvoNsPerAgentStep1, kRvoAgentStepsPerS2 / 1e6, kRvoMaxOverlap);
-  std::printf("%-30s %8s %8s %5s %8s %8s %6s %6s %7s %8s %8s %8s %8s %6s %6s %s\n", "scenario",
-              "Mstep/s1", "Mstep/s2", "x2", "ns/step1", "cpu ns1", "vsRVO", "rays", "embree",
-              "min d/2r", "max ovl", "ovl>0", "ovl>10%", "t_mean", "t_max",
-              "path ratio / 1-2 thr identical");
+  std::printf("%-30s %8s %8s %5s %8s %8s %6s %6s %6s %7s %8s %8s %8s %8s %6s %6s %s\n", "scenario",
+              "Mstep/s1", "Mstep/s2", "x2", "ns/step1", "cpu ns1", "vsRVO", "cands", "rays",
+              "embree", "min d/2r", "max ovl", "ovl>0", "ovl>10%", "t_mean", "t_max",
+              "path ratio / 1-2 thr identical, state hash");
   for (const Setup& s : setups) {
     const Timed t1 = timed_run(s, 1, false);
     const Timed t2 = timed_run(s, 2, false);
-    const Timed tp = timed_run(s, 1, true);
-    const Quality q = quality_run(s);
+    const Timed tp = speed_only ? Timed{} : timed_run(s, 1, true);
+    const Quality q = speed_only ? Quality{} : quality_run(s);
     const double r1 = t1.agent_steps / t1.seconds, r2 = t2.agent_steps / t2.seconds;
     const double ns1 = 1e9 * t1.seconds / double(t1.agent_steps);
     const double cpu_ns1 = 1e9 * t1.cpu_seconds / double(t1.agent_steps);
     std::printf(
-        "%-30s %8.3f %8.3f %5.2f %8.0f %8.0f %6.2f %6.2f %6.1f%% %8.3f %8.3f %8llu %8llu %6.1f "
+        "%-30s %8.3f %8.3f %5.2f %8.0f %8.0f %6.2f %6.1f %6.2f %6.1f%% %8.3f %8.3f %8llu %8llu "
+        "%6.1f "
         "%6.1f %5.3f / %s",
         s.name.c_str(), r1 / 1e6, r2 / 1e6, r2 / r1, ns1, cpu_ns1, kRvoNsPerAgentStep1 / cpu_ns1,
-        double(t1.rays) / double(t1.agent_steps), 100.0 * tp.embree_seconds / tp.seconds,
-        q.min_distance / (2 * s.params.radius), q.max_overlap, (unsigned long long)q.overlaps,
-        (unsigned long long)q.overlaps10, q.mean_time, q.max_time, q.path_ratio,
-        t1.hash == t2.hash ? "yes" : "NO");
+        double(t1.candidates) / double(t1.agent_steps), double(t1.rays) / double(t1.agent_steps),
+        100.0 * tp.embree_seconds / tp.seconds, q.min_distance / (2 * s.params.radius),
+        q.max_overlap, (unsigned long long)q.overlaps, (unsigned long long)q.overlaps10,
+        q.mean_time, q.max_time, q.path_ratio,
+        t1.hash == t2.hash ? ("yes, " + t1.hash.substr(0, 12)).c_str() : "NO");
     if (q.not_reached) std::printf("  (%d not at goal after %d steps)", q.not_reached, s.max_steps);
     std::printf("\n");
     std::fflush(stdout);
   }
   std::printf(
       "\nns/step1: wall time per agent step on 1 thread; cpu ns1: process CPU time (robust on a "
-      "loaded machine); vsRVO = RVO2's 800 ns / cpu ns1 (> 1 is faster). RVO2 figures are "
+      "loaded machine); vsRVO = RVO2's 800 ns / cpu ns1 (> 1 is faster); cands: people examined by "
+      "the neighbour search per agent step. RVO2 figures are "
       "quoted, not run here. ovl counts are (pair, step) events; max ovl is the deepest overlap "
       "as a share of a diameter (RVO2: %.2f).\n",
       kRvoMaxOverlap);

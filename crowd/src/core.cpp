@@ -33,6 +33,10 @@ constexpr double kMinWallNormalXY = 0.5;
 // and 1.
 constexpr double kBlockGap = 0.02;
 constexpr double kBlockedPull = 0.25;
+// Blocked head-on (the one in the way walks towards this agent): a push to the right of the
+// target direction with this share of the leader pull, so two people stuck face to face step
+// aside instead of waiting for each other (lanes form in counterflow), 1.
+constexpr double kSidestepPull = 0.5;
 // Side rays see obstacles up to this far beside the body's line of motion, m.
 constexpr double kWallLateralMargin = 0.1;
 // Two ray hits on planes whose normals agree this well and whose gaps agree within
@@ -58,6 +62,17 @@ constexpr int kMaxSubsteps = 4096;
 // Neighbour grid: cells of range / kCellsPerRange (rings let the search stop early), at most
 // kCellsPerAgent cells per active agent plus kMinCells (cells grow on sparse, wide crowds).
 constexpr double kCellsPerRange = 3.0;
+// Runs of cells in one ring of the neighbour search: 4 per ring index (2 rows, 2 columns of
+// 2k - 1 cells); rings <= ceil(kCellsPerRange) + 1 (rounding of range / cell).
+constexpr int kMaxRunsPerRing = 4 * (int(kCellsPerRange) + 2);
+// Rays a stuck agent may cast looking back along its leader's trail for a visible position
+// (1, 2, 4, ... 2^(k-1) positions back: 64 m of trail at the default spacing).
+constexpr int kBackProbes = 8;
+// Neighbour slots filtered per block of the branch-free first pass.
+constexpr std::uint32_t kScanBlock = 128;
+// The people-key lower bound of a ring is shrunk by this relative margin before it may end the
+// search (rounding of the bound against the computed keys), 1.
+constexpr double kKeyBoundMargin = 1e-9;
 constexpr double kCellsPerAgent = 4.0;
 constexpr double kMinCells = 4096.0;
 
@@ -67,19 +82,23 @@ struct Nearest {
   double key[kMaxSelected];
   std::uint64_t tie[kMaxSelected];
   std::uint32_t j[kMaxSelected];
+  double aux[kMaxSelected];  // payload carried with the entry (people: centre distance, m)
   int n = 0, cap = 0;
   void reset(int k) { n = 0, cap = k; }
-  static bool less(double k1, std::uint64_t t1, std::uint32_t j1, double k2, std::uint64_t t2,
-                   std::uint32_t j2) {
+  // Ties of equal keys compare mix64(tie) when hash_ties (people: the tie is the pair's ids,
+  // hashed only when needed, which is rare), else the tie itself.
+  bool hash_ties = false;
+  bool less(double k1, std::uint64_t t1, std::uint32_t j1, double k2, std::uint64_t t2,
+            std::uint32_t j2) const {
     if (k1 != k2) return k1 < k2;
-    if (t1 != t2) return t1 < t2;
+    if (t1 != t2) return hash_ties ? mix64(t1) < mix64(t2) : t1 < t2;
     return j1 < j2;
   }
   bool full() const { return n == cap; }
   double worst() const { return key[n - 1]; }
   /// Whether a key could enter (cheap test before computing the tie-break).
   bool wants(double kk) const { return cap > 0 && (n < cap || !(kk > key[n - 1])); }
-  void offer(double kk, std::uint64_t tt, std::uint32_t jj) {
+  void offer(double kk, std::uint64_t tt, std::uint32_t jj, double xx = 0) {
     if (cap == 0) return;
     if (n == cap) {
       if (!less(kk, tt, jj, key[n - 1], tie[n - 1], j[n - 1])) return;
@@ -87,16 +106,22 @@ struct Nearest {
     }
     int q = n++;
     while (q > 0 && less(kk, tt, jj, key[q - 1], tie[q - 1], j[q - 1])) {
-      key[q] = key[q - 1], tie[q] = tie[q - 1], j[q] = j[q - 1];
+      key[q] = key[q - 1], tie[q] = tie[q - 1], j[q] = j[q - 1], aux[q] = aux[q - 1];
       --q;
     }
-    key[q] = kk, tie[q] = tt, j[q] = jj;
+    key[q] = kk, tie[q] = tt, j[q] = jj, aux[q] = xx;
   }
 };
 
+// floor(x) as an integer for |x| < 2^62, without a libm call (floor is one on baseline x86-64).
+std::int64_t floor_to_int(double x) {
+  const std::int64_t t = std::int64_t(x);  // towards zero
+  return double(t) > x ? t - 1 : t;
+}
+
 double wrap_angle(double a) {
-  // (-pi, pi]
-  a = std::fmod(a, 2 * kPi);
+  // (-pi, pi]. fmod is the identity below 2 pi (exact), so it is skipped there.
+  if (!(std::abs(a) < 2 * kPi)) a = std::fmod(a, 2 * kPi);
   if (a <= -kPi) a += 2 * kPi;
   if (a > kPi) a -= 2 * kPi;
   return a;
@@ -147,22 +172,34 @@ void CrowdParams::validate() const {
   check_range("wall_epsilon", wall_epsilon, 0, 1, true);
 }
 
-double time_to_impact(glm::dvec2 d, glm::dvec2 v_rel, double gap) {
-  const double dist = geo::length(d);
+namespace {
+
+// time_to_impact with |d| known (the kernel has it from the neighbour search).
+inline double impact_time(glm::dvec2 d, double dist, glm::dvec2 v_rel, double gap) {
   if (!(dist > 0)) {
     // Same point: any relative velocity is an approach from some side; none is no approach.
-    return geo::length(v_rel) > 0 ? 0.0 : kInf;
+    return v_rel.x != 0 || v_rel.y != 0 ? 0.0 : kInf;
   }
   const double closing = -geo::dot(v_rel, d) / dist;  // m/s, > 0 approaching
   if (!(closing > 0)) return kInf;
   return std::max(gap, 0.0) / closing;
 }
 
-double collision_strength(double t_o, double gain, double tau) {
+inline double strength(double t_o, double gain, double tau) {
   if (!(t_o < kInf)) return 0.0;
   const double s = t_o / tau;
   if (s > kAlphaCutoff) return 0.0;
   return gain * det::exp(-0.5 * s * s);
+}
+
+}  // namespace
+
+double time_to_impact(glm::dvec2 d, glm::dvec2 v_rel, double gap) {
+  return impact_time(d, geo::length(d), v_rel, gap);
+}
+
+double collision_strength(double t_o, double gain, double tau) {
+  return strength(t_o, gain, tau);
 }
 
 LeaderTrail::LeaderTrail(int capacity, double spacing)
@@ -197,17 +234,22 @@ void AgentArrays::resize(std::size_t n) {
 
 struct CrowdCore::Impl {
   ThreadPool pool;
-  // Neighbour grid of the frozen state: (cell key, agent) sorted.
-  // Dense grid of the frozen state: agents of cell c are cell_items[cell_start[c] ..
-  // cell_start[c + 1]), in increasing agent index (counting sort).
+  // Dense grid of the frozen state: the agents of cell c are slots [cell_start[c],
+  // cell_start[c + 1]) of the cell-ordered copies below, in increasing agent index (counting
+  // sort). The copies (position, velocity, group, index) make a row of cells one contiguous
+  // run of memory for the neighbour scan.
   std::vector<std::uint32_t> cell_start, cell_items, cell_of;
+  std::vector<double> cx, cy, cvx, cvy;
+  std::vector<std::int32_t> cgroup;
   double cell = 1, gx0 = 0, gy0 = 0;
+  double max_frozen_speed = 0;  // fastest active agent of the frozen state, m/s
   std::int64_t ncx = 1, ncy = 1;
   int rings = 1;  // rings of cells that cover the query range
   std::vector<std::uint32_t> fill;
   struct Scratch {
     Nearest people, mates;
     double embree_seconds = 0;
+    std::uint64_t candidates = 0;
   };
   std::vector<Scratch> scratch;
   std::vector<double> step_x0, step_y0;  // positions at the start of a multi-substep step
@@ -324,39 +366,10 @@ struct StepKernel {
   // Gains limited for stability at this dt (see the constants above).
   double gamma, k_contact, delta, psi;
   double query_range;
+  double cos_half;                     // cos of half the field of view
   bool first;                          // first substep of the step
   const std::vector<double>& step_x0;  // positions at the start of the step
   const std::vector<double>& step_y0;
-
-  // Visits the agents of the grid cells around (x, y) ring by ring (ring k = the cells at
-  // Chebyshev distance k from the agent's cell, all at least (k - 1) cell away); before each
-  // ring k >= 1, stop(lower bound on distance) may end the search.
-  template <class Fn, class Stop>
-  void for_neighbour_rings(double x, double y, Fn&& fn, Stop&& stop) const {
-    const std::int64_t cx = std::int64_t(std::floor((x - impl.gx0) / impl.cell));
-    const std::int64_t cy = std::int64_t(std::floor((y - impl.gy0) / impl.cell));
-    auto run = [&](std::int64_t y0, std::int64_t xa, std::int64_t xb) {
-      if (y0 < 0 || y0 >= impl.ncy) return;
-      xa = std::max<std::int64_t>(xa, 0), xb = std::min<std::int64_t>(xb, impl.ncx - 1);
-      if (xa > xb) return;
-      const std::size_t c0 = std::size_t(y0 * impl.ncx + xa), c1 = std::size_t(y0 * impl.ncx + xb);
-      for (std::uint32_t k = impl.cell_start[c0]; k < impl.cell_start[c1 + 1]; ++k)
-        fn(impl.cell_items[k]);
-    };
-    for (int k = 0; k <= impl.rings; ++k) {
-      if (k > 0 && stop((k - 1) * impl.cell)) return;
-      if (k == 0) {
-        run(cy, cx, cx);
-        continue;
-      }
-      run(cy - k, cx - k, cx + k);
-      run(cy + k, cx - k, cx + k);
-      for (std::int64_t yy = cy - k + 1; yy <= cy + k - 1; ++yy) {
-        run(yy, cx - k, cx - k);
-        run(yy, cx + k, cx + k);
-      }
-    }
-  }
 
   bool visible(glm::dvec2 from, glm::dvec2 to, std::uint32_t& rays,
                CrowdCore::Impl::Scratch& s) const {
@@ -393,53 +406,131 @@ struct StepKernel {
     const double nr2 = P.neighbour_range * P.neighbour_range;
     const double fr2 = P.flock_range * P.flock_range;
     const bool flocking = P.max_mates > 0 && (P.flock_gain > 0 || P.match_gain > 0);
-    const glm::dvec2 fwd(det::cos(a.heading[i]), det::sin(a.heading[i]));
-    const double cos_half = det::cos(0.5 * P.field_of_view);
+    const glm::dvec2 fwd =
+        flocking ? glm::dvec2(det::cos(a.heading[i]), det::sin(a.heading[i])) : glm::dvec2(0.0);
     Nearest& people = s.people;
     Nearest& mates = s.mates;
     people.reset(P.max_neighbours);
+    people.hash_ties = true;
     mates.reset(flocking ? P.max_mates : 0);
-    const double nr = P.neighbour_range, fr = P.flock_range, vmax2 = 2 * P.max_speed;
+    const double nr = P.neighbour_range, fr = P.flock_range;
+    // Closing speed bound of any pair with this agent: its speed plus the fastest agent's.
+    const double closing_max = std::sqrt(v.x * v.x + v.y * v.y) + impl.max_frozen_speed;
+    const double key_cutoff = kAlphaCutoff * P.collision_tau;  // alpha = 0 beyond, s
+    const double two_r = 2 * r, r2x4 = 4 * r * r;
+    // (2r + kBlockGap)^2, enlarged so that d2 > block2 implies gap >= kBlockGap, m^2.
+    const double block2 = (two_r + kBlockGap) * (two_r + kBlockGap) * (1 + kKeyBoundMargin);
     // A ring whose agents are all at least L away can still matter only if L is within a
-    // range and, for a full selection, a candidate there could beat its worst key: people's
-    // keys are >= (L - 2r) / (2 max_speed) (closing speeds are capped), mates' are >= L^2.
+    // range and a candidate there could be offered and beat a full selection's worst key:
+    // people's keys are >= (L - 2r) / closing_max, mates' are >= L^2.
     auto stop = [&](double L) {
-      const bool need_people =
-          L <= nr && !(people.full() && L >= 2 * r && (L - 2 * r) / vmax2 > people.worst());
-      const bool need_mates = flocking && L <= fr && !(mates.full() && L * L > mates.worst());
+      bool need_people = L <= nr;
+      if (need_people && !P.exhaustive_neighbour_search && L >= two_r + kBlockGap) {
+        const double bound = (L - two_r) / closing_max * (1 - kKeyBoundMargin);
+        need_people = !(bound > key_cutoff) && !(people.full() && bound > people.worst());
+      }
+      const bool need_mates =
+          flocking && L <= fr &&
+          (P.exhaustive_neighbour_search || !(mates.full() && L * L > mates.worst()));
       return !need_people && !need_mates;
     };
-    for_neighbour_rings(
-        p.x, p.y,
-        [&](std::uint32_t j) {
-          if (j == i || !active[j]) return;
-          const double dx = a.x[j] - p.x, dy = a.y[j] - p.y;
-          const double d2 = dx * dx + dy * dy;
-          if (d2 <= nr2) {
-            // Priority: overlapping people first (deepest first), then by time to impact; people
-            // neither overlapping nor approaching exert no force and are skipped, so the
-            // max_neighbours slots go to those that matter (a fast approacher beats a close
-            // bystander). Ties (equal keys) are broken by a hash of the pair, not by index, so two
-            // agents at the same point rank the others differently and cannot move in lockstep.
-            const double towards = (a.vx[j] - v.x) * -dx + (a.vy[j] - v.y) * -dy;  // closing * dist
-            const bool overlapping = d2 < 4 * r * r;
-            if (overlapping || towards > 0) {
-              const double dist = std::sqrt(d2);
-              const double gap = dist - 2 * r;
-              const double key =
-                  dist == 0 ? -1e300 : (gap < 0 ? gap - 1.0 : gap / (towards / dist));
-              if (people.wants(key)) {
-                const std::uint32_t lo = std::min(std::uint32_t(i), j),
-                                    hi = std::max(std::uint32_t(i), j);
-                people.offer(key, mix64((std::uint64_t(lo) << 32) | hi), j);
-              }
+    const double *qx = impl.cx.data(), *qy = impl.cy.data(), *qvx = impl.cvx.data(),
+                 *qvy = impl.cvy.data();
+    const std::uint32_t* qj = impl.cell_items.data();
+    const std::int32_t* qg = impl.cgroup.data();
+    const std::uint32_t* start = impl.cell_start.data();
+    const std::int64_t ncx = impl.ncx, ncy = impl.ncy;
+    const std::int64_t cx = floor_to_int((p.x - impl.gx0) / impl.cell);
+    const std::int64_t cy = floor_to_int((p.y - impl.gy0) / impl.cell);
+    const double px = p.x, py = p.y, vx = v.x, vy = v.y;
+    const std::uint32_t self = std::uint32_t(i);
+    std::uint64_t examined = 0;
+    // Rings of cells around the agent's cell (ring k: the cells at Chebyshev distance k, all at
+    // least (k - 1) cells away), each gathered as runs [k0, k1) of the cell-ordered copies (a
+    // run is a row segment of cells, contiguous in memory), then scanned in one loop.
+    for (int ring = 0; ring <= impl.rings; ++ring) {
+      if (ring > 0 && stop((ring - 1) * impl.cell)) break;
+      std::uint32_t run_begin[kMaxRunsPerRing], run_end[kMaxRunsPerRing];
+      int runs = 0;
+      auto add_run = [&](std::int64_t row, std::int64_t xa, std::int64_t xb) {
+        if (row < 0 || row >= ncy) return;
+        xa = std::max<std::int64_t>(xa, 0), xb = std::min<std::int64_t>(xb, ncx - 1);
+        if (xa > xb) return;
+        const std::uint32_t k0 = start[row * ncx + xa], k1 = start[row * ncx + xb + 1];
+        if (k0 < k1) run_begin[runs] = k0, run_end[runs] = k1, ++runs;
+      };
+      if (ring == 0) {
+        add_run(cy, cx, cx);
+      } else {
+        add_run(cy - ring, cx - ring, cx + ring);
+        add_run(cy + ring, cx - ring, cx + ring);
+        for (std::int64_t row = cy - ring + 1; row <= cy + ring - 1; ++row) {
+          add_run(row, cx - ring, cx - ring);
+          add_run(row, cx + ring, cx + ring);
+        }
+      }
+      // Two passes per block of a run: a branch-free pass keeps the slots that can matter
+      // (people within range and overlapping or approaching; mates within range), then the
+      // survivors are ranked. (The conditions are coin flips in a crowd: as branches they would
+      // be mispredicted about half the time.)
+      for (int q = 0; q < runs; ++q)
+        for (std::uint32_t kb = run_begin[q]; kb < run_end[q]; kb += kScanBlock) {
+          const std::uint32_t ke = std::min<std::uint32_t>(run_end[q], kb + kScanBlock);
+          std::uint32_t pk[kScanBlock], mk[kScanBlock];
+          int np = 0, nm = 0;
+          examined += ke - kb;
+          for (std::uint32_t k = kb; k < ke; ++k) {
+            const double dx = qx[k] - px, dy = qy[k] - py;
+            const double d2 = dx * dx + dy * dy;
+            const double towards = (qvx[k] - vx) * -dx + (qvy[k] - vy) * -dy;  // closing * dist
+            const bool other = qj[k] != self;
+            pk[np] = k;
+            np += int(other & (d2 <= nr2) & ((d2 < r2x4) | (towards > 0)));
+            mk[nm] = k;
+            nm += int(flocking & other & (d2 <= fr2) & (qg[k] == g));
+          }
+          for (int t = 0; t < np; ++t) {
+            const std::uint32_t k = pk[t];
+            const double dx = qx[k] - px, dy = qy[k] - py;
+            const double d2 = dx * dx + dy * dy;
+            const double towards = (qvx[k] - vx) * -dx + (qvy[k] - vy) * -dy;
+            // Priority: overlapping people first (deepest first), then by time to impact;
+            // people neither overlapping nor approaching exert no force and are skipped (pass
+            // one), so the max_neighbours slots go to those that matter (a fast approacher
+            // beats a close bystander). Nor are those beyond the alpha cutoff that are not
+            // touching: they exert nothing either. Ties (equal keys) are broken by a hash of
+            // the pair, not by index, so two agents at the same point rank the others
+            // differently and cannot move in lockstep.
+            //
+            // Without a square root first: a candidate not touching (gap >= kBlockGap) whose
+            // key exceeds K (the cutoff, or a full selection's worst if lower) is not wanted.
+            // key > K <=> d2 - K towards > 2r dist; the margins make this test reject only
+            // what the exact test below rejects.
+            if (d2 > block2 && !P.exhaustive_neighbour_search) {
+              const double K = people.full() ? std::min(key_cutoff, people.worst()) : key_cutoff;
+              const double A = d2 - K * towards;
+              if (A > 0 && A * A > r2x4 * d2 * (1 + kKeyBoundMargin)) continue;
+            }
+            const double dist = std::sqrt(d2);
+            const double gap = dist - two_r;
+            const double key = dist == 0 ? -1e300 : (gap < 0 ? gap - 1.0 : gap / (towards / dist));
+            if ((key <= key_cutoff || gap < kBlockGap) && people.wants(key)) {
+              const std::uint32_t j = qj[k];
+              const std::uint32_t lo = std::min(self, j), hi = std::max(self, j);
+              people.offer(key, (std::uint64_t(lo) << 32) | hi, j, dist);
             }
           }
-          if (flocking && d2 <= fr2 && a.group[j] == g &&
-              (d2 == 0 || dx * fwd.x + dy * fwd.y >= cos_half * std::sqrt(d2)))
-            mates.offer(d2, j, j);
-        },
-        stop);
+          for (int t = 0; t < nm; ++t) {
+            const std::uint32_t k = mk[t];
+            const double dx = qx[k] - px, dy = qy[k] - py;
+            const double d2 = dx * dx + dy * dy;
+            if (d2 == 0 || dx * fwd.x + dy * fwd.y >= cos_half * std::sqrt(d2))
+              mates.offer(d2, qj[k], qj[k]);
+          }
+        }
+    }
+    examined -= 1;  // the agent itself (always in ring 0)
+    s.candidates += examined;
 
     // E_L target: the newest remembered leader position this agent can see (the force is
     // added below, once we know whether people block the way).
@@ -463,11 +554,46 @@ struct StepKernel {
         seq = lo;
       }
     }
+    // Stuck (slower than heading_speed, target not reached) without having moved the target
+    // on: if the target itself is hidden now (the agent was pushed away from the opening it saw
+    // it through, and pulls at it through a wall), the most recent remembered position it can
+    // see is an older one. Look back 1, 2, 4, ... positions (at most kBackProbes rays), then
+    // bisect towards the newest visible (trail_probes rays); none visible: keep the memory.
+    if (v.x * v.x + v.y * v.y < P.heading_speed * P.heading_speed &&
+        seq == std::clamp(a.trail_seq[i], trail.oldest_seq(), newest) &&
+        geo::length(trail.at(seq) - p) > P.trail_reach && !visible(p, trail.at(seq), rays, s)) {
+      std::uint64_t hidden = seq, seen = seq, back = 1;
+      for (int k = 0; k < kBackProbes && hidden > trail.oldest_seq(); ++k, back *= 2) {
+        const std::uint64_t older = hidden - std::min(back, hidden - trail.oldest_seq());
+        if (visible(p, trail.at(older), rays, s)) {
+          seen = older;
+          break;
+        }
+        hidden = older;
+      }
+      if (seen != seq) {
+        for (int k = 0; k < P.trail_probes; ++k) {
+          const std::uint64_t mid = seen + (hidden - seen) / 2;
+          if (mid == seen) break;
+          if (visible(p, trail.at(mid), rays, s))
+            seen = mid;
+          else
+            hidden = mid;
+        }
+        seq = seen;
+      }
+    }
     while (seq < newest && geo::length(trail.at(seq) - p) < P.trail_reach) ++seq;
     glm::dvec2 target = trail.at(seq);
     if (drive.standing && seq == newest) target += glm::dvec2(a.ox[i], a.oy[i]);
     const glm::dvec2 to_target = target - p;
-    bool blocked = false;
+    bool blocked = false, oncoming = false;
+    // Contacts that limit this substep's move: unit direction towards the person and how far
+    // the move may go along it (the gap plus what that person's own motion clears).
+    glm::dvec2 limit_n[kMaxSelected];
+    double limit_s[kMaxSelected];
+    int limits = 0;
+    const double reach_per_step = 2 * P.max_speed * dt;  // largest closing of a pair, m
 
     // E_C, people: discs of radius r. n_o is the contact normal predicted at the time of
     // impact, tilted to the agent's right of the relative motion (both sides keep right, so
@@ -476,7 +602,7 @@ struct StepKernel {
       const std::uint32_t j = people.j[q];
       const glm::dvec2 pj(a.x[j], a.y[j]), vj(a.vx[j], a.vy[j]);
       const glm::dvec2 d = p - pj;
-      const double dist = std::sqrt(d.x * d.x + d.y * d.y);
+      const double dist = people.aux[q];  // |d|, from the neighbour search
       glm::dvec2 dh;
       if (dist > 0) {
         dh = d / dist;
@@ -488,8 +614,17 @@ struct StepKernel {
         dh = glm::dvec2(det::cos(ang), det::sin(ang)) * (a.id[i] == lo ? 1.0 : -1.0);
       }
       const double gap = dist - 2 * r;
-      // Touching someone who stands between this agent and its target: it stops pushing.
-      if (gap < kBlockGap && geo::dot(pj - p, to_target) > 0) blocked = true;
+      if (gap < reach_per_step) {
+        limit_n[limits] = -dh;
+        limit_s[limits] = std::max(gap, 0.0) + std::max(0.0, -geo::dot(vj, dh)) * dt;
+        ++limits;
+      }
+      // Touching someone who stands between this agent and its target: it stops pushing; if
+      // that one walks towards this agent (head-on), both step to their right.
+      if (gap < kBlockGap && geo::dot(pj - p, to_target) > 0) {
+        blocked = true;
+        if (geo::dot(vj, d) > 0) oncoming = true;
+      }
       if (gap < 0) {
         F += dh * (k_contact * -gap);
         relax += dh * (kRelaxShare * -gap);
@@ -498,8 +633,8 @@ struct StepKernel {
         if (closing > 0) impulse += dh * (0.5 * closing);
       }
       const glm::dvec2 w = v - vj;
-      const double t_o = time_to_impact(dh, w, gap);  // only the direction of d matters
-      const double alpha = collision_strength(t_o, P.collision_gain, P.collision_tau);
+      const double t_o = dist > 0 ? impact_time(d, dist, w, gap) : impact_time(dh, 1.0, w, gap);
+      const double alpha = strength(t_o, P.collision_gain, P.collision_tau);
       if (alpha > 0) {
         glm::dvec2 c = d + w * t_o;  // relative position at the predicted impact
         const double cl = geo::length(c);
@@ -575,6 +710,7 @@ struct StepKernel {
       const double d_sat = a.pref_speed[i] * gamma / delta;  // terminal speed = v_pref
       if (el > d_sat) e *= d_sat / el;
       F += e * (blocked ? delta * kBlockedPull : delta) - v * gamma;
+      if (oncoming) F += glm::dvec2(e.y, -e.x) * (delta * kSidestepPull);
     }
 
     // E_F and E_V over visible group mates (field of view, then an occlusion ray).
@@ -611,6 +747,18 @@ struct StepKernel {
     if (!(fl <= P.max_accel))
       F = fl > 0 && std::isfinite(fl) ? F * (P.max_accel / fl) : glm::dvec2(0.0);
     glm::dvec2 x1 = p + v * dt + F * (0.5 * dt * dt);
+    // Nobody walks into someone: the move's part towards a near person is cut to the gap plus
+    // what that person's own motion (frozen velocity) clears, so pushing crowds do not deepen
+    // their overlaps. Projections one constraint after another, twice (a jam has several).
+    if (limits > 0) {
+      glm::dvec2 mv = x1 - p;
+      for (int pass = 0; pass < 2; ++pass)
+        for (int q = 0; q < limits; ++q) {
+          const double along = geo::dot(mv, limit_n[q]);
+          if (along > limit_s[q]) mv -= limit_n[q] * (along - limit_s[q]);
+        }
+      x1 = p + mv;
+    }
     glm::dvec2 v1 = v + F * dt;
     if (impulse.x != 0 || impulse.y != 0) {
       v1 += impulse;
@@ -625,8 +773,13 @@ struct StepKernel {
     // The swept guarantee.
     ObstacleMap::Clip clip = core.obstacles().clip_move(p, x1, r, P.wall_epsilon);
     if (clip.contact) {
-      const double into = geo::dot(v1, clip.normal);
-      if (into < 0) v1 -= clip.normal * into;
+      // Inelastic wall contact: no velocity into the obstacle(s) touched; two passes settle a
+      // corner (the second normal's removal may point the velocity into the first again).
+      for (int pass = 0; pass < 2; ++pass)
+        for (const glm::dvec2& nrm : {clip.normal, clip.normal2}) {
+          const double into = geo::dot(v1, nrm);
+          if (into < 0) v1 -= nrm * into;
+        }
       n.contact[i] |= 1;
     }
     // Over substeps, the chord from where the step began must stay clear too (a bent path
@@ -686,6 +839,7 @@ void CrowdCore::step(double dt, int threads) {
   total_.rays += last_.rays;
   total_.contacts += last_.contacts;
   total_.embree_seconds += last_.embree_seconds;
+  total_.candidates += last_.candidates;
 }
 
 void CrowdCore::substep(double dt, int threads, bool first) {
@@ -712,6 +866,11 @@ void CrowdCore::substep(double dt, int threads, bool first) {
   im.ncx = x0 <= x1 ? std::int64_t(std::floor((x1 - x0) / im.cell)) + 1 : 1;
   im.ncy = x0 <= x1 ? std::int64_t(std::floor((y1 - y0) / im.cell)) + 1 : 1;
   im.rings = int(std::ceil(range / im.cell));
+  SYNMOV_INVARIANT(4 * im.rings <= kMaxRunsPerRing, "neighbour_ring_runs_fit");
+  double v2max = 0;
+  for (std::size_t i = 0; i < N; ++i)
+    if (active_[i]) v2max = std::max(v2max, a_.vx[i] * a_.vx[i] + a_.vy[i] * a_.vy[i]);
+  im.max_frozen_speed = std::sqrt(v2max);
   const std::size_t ncells = std::size_t(im.ncx * im.ncy);
   im.cell_start.assign(ncells + 1, 0);
   im.cell_of.resize(N);
@@ -724,11 +883,18 @@ void CrowdCore::substep(double dt, int threads, bool first) {
     }
   for (std::size_t c = 0; c < ncells; ++c) im.cell_start[c + 1] += im.cell_start[c];
   im.cell_items.resize(active_count);
+  for (auto* v : {&im.cx, &im.cy, &im.cvx, &im.cvy}) v->resize(active_count);
+  im.cgroup.resize(active_count);
   {
     std::vector<std::uint32_t>& fill = im.fill;
     fill.assign(im.cell_start.begin(), im.cell_start.end() - 1);
     for (std::size_t i = 0; i < N; ++i)
-      if (active_[i]) im.cell_items[fill[im.cell_of[i]]++] = std::uint32_t(i);
+      if (active_[i]) {
+        const std::uint32_t k = fill[im.cell_of[i]]++;
+        im.cell_items[k] = std::uint32_t(i);
+        im.cx[k] = a_.x[i], im.cy[k] = a_.y[i], im.cvx[k] = a_.vx[i], im.cvy[k] = a_.vy[i];
+        im.cgroup[k] = a_.group[i];
+      }
   }
 
   // Phase 1: every agent from the frozen state into next_.
@@ -750,11 +916,12 @@ void CrowdCore::substep(double dt, int threads, bool first) {
                     std::min(params_.leader_stiffness, kMaxSpringDt2 / (dt * dt)),
                     std::min(params_.match_gain, kMaxDampingDt / dt),
                     range,
+                    det::cos(0.5 * params_.field_of_view),
                     first,
                     impl_->step_x0,
                     impl_->step_y0};
   if (im.scratch.size() < std::size_t(threads)) im.scratch.resize(std::size_t(threads));
-  for (auto& s : im.scratch) s.embree_seconds = 0;
+  for (auto& s : im.scratch) s.embree_seconds = 0, s.candidates = 0;
   im.pool.run(threads, N, [&](std::size_t b, std::size_t e, int w) {
     auto& s = im.scratch[std::size_t(w)];
     for (std::size_t i = b; i < e; ++i) kernel.run(i, s, active_);
@@ -762,7 +929,10 @@ void CrowdCore::substep(double dt, int threads, bool first) {
 
   // Phase 2: commit.
   std::swap(a_, next_);
-  for (const auto& s : im.scratch) last_.embree_seconds += s.embree_seconds;
+  for (const auto& s : im.scratch) {
+    last_.embree_seconds += s.embree_seconds;
+    last_.candidates += s.candidates;
+  }
 }
 
 }  // namespace synmov::crowd

@@ -12,6 +12,14 @@
 
 namespace synmov::crowd::det {
 
+/// The integer nearest to y (ties to even), for |y| < 2^51: adding and removing 1.5 * 2^52
+/// rounds in the FPU's default mode with plain arithmetic (no libm call: floor is a call on
+/// baseline x86-64).
+inline double round_nearest(double y) {
+  constexpr double kShift = 0x1.8p52;
+  return (y + kShift) - kShift;
+}
+
 /// e^x. Cody-Waite reduction x = k ln2 + r, |r| <= ln2 / 2, then a degree-13 Taylor polynomial
 /// (truncation error < 2e-17 relative) and an exact scaling by 2^k.
 inline double exp(double x) {
@@ -21,7 +29,7 @@ inline double exp(double x) {
   constexpr double kInvLn2 = 1.4426950408889634;
   constexpr double kLn2Hi = 6.93147180369123816490e-01;  // 32 significant bits: k * hi exact
   constexpr double kLn2Lo = 1.90821492927058770002e-10;
-  const double k = std::floor(x * kInvLn2 + 0.5);
+  const double k = round_nearest(x * kInvLn2);
   const double r = (x - k * kLn2Hi) - k * kLn2Lo;
   double p = 1.0 / 6227020800.0;  // 1/13!
   constexpr double inv_fact[] = {1.0 / 479001600.0,
@@ -87,10 +95,10 @@ inline void sincos(double x, double& s, double& c) {
   constexpr double kPio2_1 = 1.57079632673412561417e+00;  // first 33 bits of pi/2
   constexpr double kPio2_2 = 6.07710050650619224932e-11;  // next 33 bits
   constexpr double kPio2_3 = 2.02226624879595063154e-21;  // the rest
-  const double k = std::floor(x * kTwoOverPi + 0.5);
+  const double k = round_nearest(x * kTwoOverPi);
   const double r = ((x - k * kPio2_1) - k * kPio2_2) - k * kPio2_3;
   const double sr = detail::sin_kernel(r), cr = detail::cos_kernel(r);
-  const long q = long(std::fmod(k, 4.0) + 4.0) % 4;
+  const long long q = ((static_cast<long long>(k) % 4) + 4) % 4;  // k is an integer, |k| < 2^51
   switch (q) {
     case 0:
       s = sr, c = cr;

@@ -12,8 +12,18 @@ namespace synmov::crowd {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// Bisection steps of the clip: 2^-48 of a step's length, far below wall_epsilon.
+// Bisection steps of the clip's fallback: 2^-48 of a step's length, far below wall_epsilon.
 constexpr int kClipBisections = 48;
+// The exact clip fraction is backed off by this much before it is checked, m (far below
+// wall_epsilon, far above the rounding of the distances).
+constexpr double kClipBackOff = 1e-9;
+// Point clearance must exceed target + move length by this much to accept a move without the
+// segment test (rounding of the point distance), m.
+constexpr double kClearanceMargin = 1e-9;
+// An obstacle within the clip distance plus this touches the end of a clipped move, m.
+constexpr double kTouchTolerance = 1e-6;
+// Contact normals agreeing this well are one contact direction, 1.
+constexpr double kSameNormalCos = 0.999;
 // Where two door intervals on an edge overlap or touch an edge end, metres.
 constexpr double kOnWallTolerance = 1e-6;
 
@@ -233,15 +243,62 @@ double seg_min(const ObstacleMap& m, const std::vector<int>& cand, glm::dvec2 a,
   return best;
 }
 
+// First t in [0, 1] at which p0 + t d comes closer than `target` to the convex polygon (CCW),
+// or +inf if it never does on [0, 1]: the ray's entry into the polygon grown by a disc of
+// radius target, whose outer boundary is the edges offset outwards plus arcs at the vertices.
+double entry_time(const std::vector<glm::dvec2>& poly, glm::dvec2 p0, glm::dvec2 d, double target) {
+  double t_in = kInf;
+  const double dd = geo::dot(d, d);
+  if (!(dd > 0)) return kInf;
+  const std::size_t n = poly.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const glm::dvec2 a = poly[k], b = poly[(k + 1) % n];
+    const glm::dvec2 e = b - a;
+    const double len = geo::length(e);
+    if (!(len > 0)) continue;
+    const glm::dvec2 u = e / len, out(u.y, -u.x);  // outward normal of a CCW polygon
+    // Offset edge: h(t) = (p0 + t d - a) . out falls to target while the foot is on the edge.
+    const double h0 = geo::dot(p0 - a, out), hd = geo::dot(d, out);
+    if (h0 >= target && hd < 0) {
+      const double t = (target - h0) / hd;
+      const double w = geo::dot(p0 + d * t - a, u);
+      if (t >= 0 && w >= 0 && w <= len) t_in = std::min(t_in, t);
+    }
+    // Vertex arc: |p0 + t d - a| = target, the smaller root.
+    const glm::dvec2 q = p0 - a;
+    const double bq = geo::dot(d, q), cq = geo::dot(q, q) - target * target;
+    const double disc = bq * bq - dd * cq;
+    if (cq >= 0 && bq < 0 && disc >= 0) {
+      const double t = (-bq - std::sqrt(disc)) / dd;
+      if (t >= 0) t_in = std::min(t_in, t);
+    }
+  }
+  return t_in <= 1 ? t_in : kInf;
+}
+
 // One straight clipped move: the largest fraction s of p0->p1 whose swept segment keeps
-// distance >= target (predicate monotone in s: a longer segment is never farther).
+// distance >= target from the candidates (monotone in s: a longer segment is never farther).
+// `clearance` is the start's distance to the candidates (>= target). The exact entry time into
+// the grown obstacles gives s; it is backed off by kClipBackOff and checked with the segment
+// distance, and bisection (kClipBisections halvings) takes over should rounding fail the check,
+// so the result always passes it.
 glm::dvec2 clip_straight(const ObstacleMap& m, const std::vector<int>& cand, glm::dvec2 p0,
-                         glm::dvec2 p1, double target, bool& clipped) {
+                         glm::dvec2 p1, double target, double clearance, bool& clipped) {
   clipped = false;
-  if (seg_min(m, cand, p0, p1) >= target) return p1;
-  clipped = true;
-  double lo = 0, hi = 1;
   const glm::dvec2 d = p1 - p0;
+  const double len = geo::length(d);
+  // The whole segment lies within len of its start: clear by the triangle inequality.
+  if (clearance - len >= target + kClearanceMargin) return p1;
+  double t = kInf;
+  for (int i : cand) t = std::min(t, entry_time(m.obstacles()[i].polygon, p0, d, target));
+  if (t == kInf && seg_min(m, cand, p0, p1) >= target) return p1;
+  clipped = true;
+  if (t != kInf && len > 0) {
+    const double s = std::max(0.0, t - kClipBackOff / len);
+    const glm::dvec2 pc = s == 0 ? p0 : p0 + d * s;
+    if (s == 0 || seg_min(m, cand, p0, pc) >= target) return pc;
+  }
+  double lo = 0, hi = 1;
   for (int k = 0; k < kClipBisections; ++k) {
     const double mid = 0.5 * (lo + hi);
     if (seg_min(m, cand, p0, p0 + d * mid) >= target)
@@ -277,13 +334,14 @@ glm::dvec2 contact_normal(const ObstacleMap& m, const std::vector<int>& cand, gl
 
 ObstacleMap::Clip ObstacleMap::clip_move(glm::dvec2 p0, glm::dvec2 p1, double r,
                                          double epsilon) const {
-  Clip out{p1, glm::dvec2(0.0), false};
+  Clip out{p1, glm::dvec2(0.0), glm::dvec2(0.0), false};
   const double reach = r + epsilon;
   // The slide stays within |p1 - p0| of the segment, so this box holds every obstacle either
   // part of the move can reach.
   const glm::dvec2 d = p1 - p0;
   const double pad = reach + std::sqrt(d.x * d.x + d.y * d.y);
-  std::vector<int> cand;
+  // Per-thread candidate buffer: clip_move runs for every agent every substep.
+  thread_local std::vector<int> cand;
   query(glm::min(p0, p1) - glm::dvec2(pad), glm::max(p0, p1) + glm::dvec2(pad), cand);
   if (cand.empty()) return out;
   double c0 = kInf;
@@ -291,7 +349,7 @@ ObstacleMap::Clip ObstacleMap::clip_move(glm::dvec2 p0, glm::dvec2 p1, double r,
   // Never ask for more clearance than the start has: the start is always acceptable.
   const double target = std::min(reach, c0);
   bool clipped = false;
-  const glm::dvec2 pc = clip_straight(*this, cand, p0, p1, target, clipped);
+  const glm::dvec2 pc = clip_straight(*this, cand, p0, p1, target, c0, clipped);
   if (!clipped) return out;
   out.contact = true;
   out.normal = contact_normal(*this, cand, pc, p0 - p1);
@@ -302,16 +360,36 @@ ObstacleMap::Clip ObstacleMap::clip_move(glm::dvec2 p0, glm::dvec2 p1, double r,
   double cs = kInf;
   for (int i : cand) cs = std::min(cs, geo::point_convex_distance(pc, obstacles_[i].polygon));
   bool clipped2 = false;
-  const glm::dvec2 slid = clip_straight(*this, cand, pc, pc + rest, std::min(reach, cs), clipped2);
+  const glm::dvec2 slid =
+      clip_straight(*this, cand, pc, pc + rest, std::min(reach, cs), cs, clipped2);
   // What the step reports is the straight segment p0 -> end; keep the slide only when that
   // segment is clear too (around a door jamb the bent path can be clear while the chord is not).
   out.position = seg_min(*this, cand, p0, slid) >= target ? slid : pc;
+  // The obstacles the end touches (within kTouchTolerance of the clip distance), nearest first:
+  // the first two facing different ways give the normals.
+  double best[2] = {kInf, kInf};
+  glm::dvec2 found[2] = {glm::dvec2(0.0), glm::dvec2(0.0)};
+  for (int i : cand) {
+    const glm::dvec2 c = geo::closest_point_convex(out.position, obstacles_[i].polygon);
+    const glm::dvec2 e = out.position - c;
+    const double dist = geo::length(e);
+    if (!(dist > 0) || dist > target + kTouchTolerance) continue;
+    const glm::dvec2 nrm = e / dist;
+    if (dist < best[0]) {
+      if (geo::dot(found[0], nrm) < kSameNormalCos) best[1] = best[0], found[1] = found[0];
+      best[0] = dist, found[0] = nrm;
+    } else if (dist < best[1] && geo::dot(found[0], nrm) < kSameNormalCos) {
+      best[1] = dist, found[1] = nrm;
+    }
+  }
+  if (best[0] < kInf) out.normal = found[0];
+  if (best[1] < kInf) out.normal2 = found[1];
   return out;
 }
 
 bool ObstacleMap::chord_clear(glm::dvec2 a, glm::dvec2 b, double r, double epsilon) const {
   const double reach = r + epsilon;
-  std::vector<int> cand;
+  thread_local std::vector<int> cand;
   query(glm::min(a, b) - glm::dvec2(reach), glm::max(a, b) + glm::dvec2(reach), cand);
   if (cand.empty()) return true;
   double c0 = kInf;

@@ -1,55 +1,79 @@
 #include "thread_pool.h"
 
-#include <cstdint>
-#include <exception>
+#include <algorithm>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#define SYNMOV_CPU_PAUSE() _mm_pause()
+#else
+#define SYNMOV_CPU_PAUSE() std::this_thread::yield()
+#endif
 
 namespace synmov::crowd {
+
+namespace {
+// A worker spins this many pause rounds (tens of microseconds) for the next job before it
+// sleeps: a crowd step is a few hundred microseconds, so waking a sleeping thread each step
+// would cost a good share of it; an idle pool still sleeps.
+constexpr int kSpinRounds = 20000;
+// Chunks per worker: small enough to balance dense and sparse parts of a crowd, large enough
+// that taking one (an atomic add) is noise.
+constexpr std::size_t kChunksPerWorker = 8;
+constexpr std::size_t kMinChunk = 16;
+}  // namespace
 
 ThreadPool::~ThreadPool() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     stop_ = true;
+    generation_.fetch_add(1, std::memory_order_release);
   }
   start_cv_.notify_all();
   for (auto& t : workers_) t.join();
 }
 
+void ThreadPool::drain(int worker) {
+  for (;;) {
+    const std::size_t c = next_chunk_.fetch_add(1, std::memory_order_relaxed);
+    const std::size_t b = c * chunk_;
+    if (b >= n_) return;
+    const std::size_t e = std::min(n_, b + chunk_);
+    try {
+      (*job_)(b, e, worker);
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(error_mutex_);
+      errors_.emplace_back(b, std::current_exception());
+    }
+  }
+}
+
 void ThreadPool::worker_loop(int index) {
   std::uint64_t seen = 0;
   for (;;) {
-    const Job* job = nullptr;
-    std::size_t n = 0;
-    int parts = 1;
-    {
+    std::uint64_t g = generation_.load(std::memory_order_acquire);
+    for (int k = 0; g == seen && k < kSpinRounds; ++k) {
+      SYNMOV_CPU_PAUSE();
+      g = generation_.load(std::memory_order_acquire);
+    }
+    if (g == seen) {
       std::unique_lock<std::mutex> lock(mutex_);
-      start_cv_.wait(lock, [&] { return stop_ || generation_ != seen; });
-      if (stop_) return;
-      seen = generation_;
-      job = job_;
-      n = n_;
-      parts = parts_;
+      start_cv_.wait(lock, [&] { return generation_.load(std::memory_order_acquire) != seen; });
+      g = generation_.load(std::memory_order_acquire);
     }
-    const int part = index + 1;
-    if (part < parts) {
-      const std::size_t b = n * std::size_t(part) / std::size_t(parts);
-      const std::size_t e = n * std::size_t(part + 1) / std::size_t(parts);
-      try {
-        (*job)(b, e, part);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        errors_[std::size_t(part)] = std::current_exception();
-      }
-    }
+    seen = g;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (--pending_ == 0) done_cv_.notify_one();
+      if (stop_) return;
     }
+    // Workers beyond this job's thread count sit it out.
+    if (index + 1 < parts_) drain(index + 1);
+    busy_.fetch_sub(1, std::memory_order_acq_rel);
   }
 }
 
 void ThreadPool::run(int threads, std::size_t n, const Job& job) {
   if (threads < 1) threads = 1;
-  if (threads == 1 || n < 2) {
+  if (threads == 1 || n < 2 * kMinChunk) {
     job(0, n, 0);
     return;
   }
@@ -57,27 +81,32 @@ void ThreadPool::run(int threads, std::size_t n, const Job& job) {
     const int index = int(workers_.size());
     workers_.emplace_back([this, index] { worker_loop(index); });
   }
+  job_ = &job;
+  n_ = n;
+  parts_ = threads;
+  chunk_ = std::max(kMinChunk, n / (std::size_t(threads) * kChunksPerWorker));
+  errors_.clear();
+  next_chunk_.store(0, std::memory_order_relaxed);
+  busy_.store(int(workers_.size()), std::memory_order_relaxed);
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    job_ = &job;
-    n_ = n;
-    parts_ = threads;
-    errors_.assign(std::size_t(threads), nullptr);
-    pending_ = int(workers_.size());
-    ++generation_;
+    generation_.fetch_add(1, std::memory_order_release);
   }
   start_cv_.notify_all();
-  std::exception_ptr first;
-  try {
-    job(0, n / std::size_t(threads), 0);
-  } catch (...) {
-    first = std::current_exception();
+  drain(0);
+  // The remaining chunks are in flight on workers: wait for them (short), yielding once the
+  // wait is long (a worker descheduled on a busy machine needs the core).
+  for (int k = 0; busy_.load(std::memory_order_acquire) != 0; ++k) {
+    if (k < kSpinRounds)
+      SYNMOV_CPU_PAUSE();
+    else
+      std::this_thread::yield();
   }
-  std::unique_lock<std::mutex> lock(mutex_);
-  done_cv_.wait(lock, [&] { return pending_ == 0; });
-  if (first) std::rethrow_exception(first);
-  for (auto& e : errors_)
-    if (e) std::rethrow_exception(e);
+  if (!errors_.empty()) {
+    std::sort(errors_.begin(), errors_.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::rethrow_exception(errors_.front().second);
+  }
 }
 
 }  // namespace synmov::crowd

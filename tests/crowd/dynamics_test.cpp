@@ -101,6 +101,53 @@ TEST_SUITE("crowd") {
     CHECK(hashes[0] == hashes[2]);
   }
 
+  TEST_CASE("the bounded neighbour search gives the trajectories of the exhaustive one") {
+    // The early stops (ring bounds on people's keys and mates' distances) and the square-root-
+    // free rejection must never drop someone the full scan would select: same bits, fewer
+    // people examined. Two crowds: groups with walls, mates and trails in museum units, and a
+    // converging circle in RVO2's units whose central jam fills the selections.
+    auto rooms = [](bool exhaustive) {
+      CrowdParams P;
+      P.exhaustive_neighbour_search = exhaustive;
+      auto core = std::make_unique<CrowdCore>(crowd_test::make_map(crowd_test::two_rooms(1.0)),
+                                              nullptr, P, 11);
+      for (int g = 0; g < 6; ++g) {
+        const int gi = core->add_group({15 + (g % 3), 2 + g});
+        for (int k = 0; k < 25; ++k)
+          core->add_agent(
+              {0.5 + (k % 5) * 0.8 + (g / 3) * 4.5, 0.5 + (k / 5) * 0.6 + (g % 3) * 3.1}, {0, 0},
+              gi, 1.2);
+      }
+      for (int s = 0; s < 150; ++s) core->step(0.04, 2);
+      return core;
+    };
+    auto circle = [](bool exhaustive) {
+      CrowdParams P;
+      P.exhaustive_neighbour_search = exhaustive;
+      P.radius = 1.5;
+      P.neighbour_range = 15;
+      P.max_mates = 0;
+      P.collision_gain = 12;
+      P.collision_tau = 2.5;
+      auto core = std::make_unique<CrowdCore>(nullptr, nullptr, P, 1);
+      const int n = 160;
+      for (int k = 0; k < n; ++k) {
+        const double a = 2 * 3.14159265358979323846 * k / n;
+        const glm::dvec2 p(40 * std::cos(a), 40 * std::sin(a));
+        core->add_agent(p, {0, 0}, core->add_group(-p), 1.0);
+      }
+      for (int s = 0; s < 240; ++s) core->step(0.25, 2);
+      return core;
+    };
+    for (int which = 0; which < 2; ++which) {
+      CAPTURE(which);
+      auto bounded = which == 0 ? rooms(false) : circle(false);
+      auto full = which == 0 ? rooms(true) : circle(true);
+      CHECK(bounded->state_hash() == full->state_hash());
+      CHECK(bounded->total_stats().candidates < full->total_stats().candidates);
+    }
+  }
+
   TEST_CASE("a group whose leader went out of sight follows its memory through the door") {
     const auto boxes = crowd_test::two_rooms(1.0);
     auto map = crowd_test::make_map(boxes);
@@ -226,5 +273,55 @@ TEST_SUITE("crowd") {
     CHECK(inv.min_distance > 0.45);  // they never touched (2 r = 0.5 m) by more than 10%
     CHECK(core.agents().x[0] > 9.0);
     CHECK(core.agents().x[1] < 1.0);
+  }
+
+  TEST_CASE("two people stuck face to face step aside and pass") {
+    // Spawned touching, exactly in line, each with its target behind the other: the collision
+    // field sees no relative motion to steer by at first; the sidestep of a blocked head-on
+    // pair gets them past each other within 1.6 s (measured 1.44 s; without it 1.88 s).
+    auto map = std::make_shared<ObstacleMap>();
+    map->finalize();
+    CrowdCore core(map, nullptr, CrowdParams{});
+    const int ga = core.add_group({6, 0}), gb = core.add_group({-6, 0});
+    core.add_agent({-0.25, 0}, {0, 0}, ga, 1.2);
+    core.add_agent({0.25, 0}, {0, 0}, gb, 1.2);
+    StepChecker inv;
+    int passed = -1;
+    for (int s = 0; s < 400; ++s) {
+      core.step(0.04);
+      inv.check(core, {}, {}, 0.04);
+      if (passed < 0 && core.agents().x[0] > core.agents().x[1] + 0.5) passed = s + 1;
+    }
+    CHECK(passed > 0);
+    CHECK(passed <= 40);
+    CHECK(inv.non_finite == 0);
+    CHECK(core.agents().x[0] > 5.0);
+    CHECK(core.agents().x[1] < -5.0);
+  }
+
+  TEST_CASE("an agent pressed into a corner loses its velocity into both walls") {
+    // Leader beyond the corner of a closed room: the agent ends up pinned in the corner, and its
+    // velocity must not keep pointing into either wall (neighbours would read a pinned person
+    // as walking away at full speed).
+    const auto boxes = crowd_test::corridor(4, 4);
+    auto map = crowd_test::make_map(boxes);
+    const auto c = map->clip_move({3.5, 3.5}, {4.5, 4.2}, 0.25, 1e-3);
+    CHECK(c.contact);
+    CHECK(std::abs(c.normal.x) + std::abs(c.normal.y) == doctest::Approx(1.0));
+    CHECK(std::abs(c.normal2.x) + std::abs(c.normal2.y) == doctest::Approx(1.0));
+    CHECK(c.normal.x * c.normal2.x + c.normal.y * c.normal2.y == doctest::Approx(0.0));
+    CrowdParams P;
+    P.collision_gain = 0;  // no soft wall field: only the swept clip holds the agent
+    CrowdCore core(map, nullptr, P);
+    const int g = core.add_group({10, 10});
+    core.add_agent({2, 2}, {0, 0}, g, 1.2);
+    StepChecker inv;
+    CrossingChecker walls{boxes, 0.25};
+    crowd_test::run_checked(core, 200, 0.04, &walls, &inv);
+    const auto& a = core.agents();
+    CHECK(a.x[0] > 4 - 0.25 - 2e-3);
+    CHECK(a.y[0] > 4 - 0.25 - 2e-3);
+    CHECK(std::hypot(a.vx[0], a.vy[0]) < 1e-9);
+    CHECK(walls.crossings == 0);
   }
 }

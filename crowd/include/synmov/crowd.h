@@ -75,6 +75,9 @@ struct CrowdParams {
   double wall_epsilon = 1e-3;  ///< clipped moves stop this far outside r of an obstacle, m
   /// Accumulate wall-clock time spent inside Embree (statistics only; results unchanged).
   bool profile_embree = false;
+  /// Examine every person within range, without the bounds that let the neighbour search stop
+  /// early (results unchanged: for tests and benchmarks of those bounds).
+  bool exhaustive_neighbour_search = false;
 
   /// Throws Error naming the field when a value is non-finite or out of its range.
   void validate() const;
@@ -130,7 +133,10 @@ class ObstacleMap {
   struct Clip {
     glm::dvec2 position;     ///< where the move ends
     glm::dvec2 normal{0.0};  ///< unit contact normal (out of the obstacle), zero without contact
-    bool contact = false;    ///< the move was clipped
+    /// A second unit normal when the end touches two obstacles facing different ways (a
+    /// corner), else zero: the velocity must lose its part into both.
+    glm::dvec2 normal2{0.0};
+    bool contact = false;  ///< the move was clipped
   };
   /// The swept guarantee: moves a disc of radius r from p0 towards p1 without its centre ever
   /// coming closer than min(r + epsilon, clearance(p0)) to any obstacle along the way; when
@@ -243,6 +249,9 @@ struct GroupDrive {
 
 struct StepStats {
   std::uint64_t agent_steps = 0, rays = 0, contacts = 0;
+  /// People examined by the neighbour search (distance computed), summed over agents and
+  /// substeps: the cost driver of dense crowds.
+  std::uint64_t candidates = 0;
   double embree_seconds = 0;  ///< only with profile_embree
 };
 
