@@ -169,10 +169,21 @@ int main() {
             {2.0 + (k % side) * (size - 4) / side, 2.0 + (k / side) * (size - 4) / side});
         r.groups.push_back(k % 10);
       }
-      // Agents on a pillar: nudge them off (the spawn check would refuse them).
-      for (auto& p : r.starts)
+      // Agents on a pillar: nudge them off (the spawn check would refuse them), further while
+      // the spot is taken (two nudged onto one spot would start as a 100% overlap).
+      for (std::size_t k = 0; k < r.starts.size(); ++k) {
+        auto& p = r.starts[k];
+        bool nudged = false;
         for (const Box& b : r.boxes)
-          if (crowd_test::box_distance(b, p.x, p.y) < 0.3) p.x = b.x1 + 0.35;
+          if (crowd_test::box_distance(b, p.x, p.y) < 0.3) p.x = b.x1 + 0.35, nudged = true;
+        if (!nudged) continue;
+        auto taken = [&] {
+          for (std::size_t j = 0; j < r.starts.size(); ++j)
+            if (j != k && std::hypot(r.starts[j].x - p.x, r.starts[j].y - p.y) < 0.55) return true;
+          return false;
+        };
+        while (taken()) p.x += 0.6;
+      }
       r.dt = dt;
       r.seconds = (n >= 5000 ? 30 : 90) * scale;
       // Everybody starts pulled towards the hall's centre, where the ten leaders start: a

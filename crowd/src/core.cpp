@@ -538,22 +538,21 @@ struct StepKernel {
     const auto& drive = core.drive(g);
     std::uint64_t seq = std::clamp(a.trail_seq[i], trail.oldest_seq(), trail.newest_seq());
     const std::uint64_t newest = trail.newest_seq();
-    if (seq != newest) {
-      if (visible(p, trail.at(newest), rays, s)) {
-        seq = newest;
-      } else {
-        std::uint64_t lo = seq, hi = newest;
-        for (int k = 0; k < P.trail_probes; ++k) {
-          const std::uint64_t mid = lo + (hi - lo) / 2;
-          if (mid == lo) break;
-          if (visible(p, trail.at(mid), rays, s))
-            lo = mid;
-          else
-            hi = mid;
-        }
-        seq = lo;
+    // Bisection (trail_probes rays) between a position kept (seen) and a newer hidden one: the
+    // newest position found visible.
+    auto bisect_visible = [&](std::uint64_t seen, std::uint64_t hidden) {
+      for (int k = 0; k < P.trail_probes; ++k) {
+        const std::uint64_t mid = seen + (hidden - seen) / 2;
+        if (mid == seen) break;
+        if (visible(p, trail.at(mid), rays, s))
+          seen = mid;
+        else
+          hidden = mid;
       }
-    }
+      return seen;
+    };
+    if (seq != newest)
+      seq = visible(p, trail.at(newest), rays, s) ? newest : bisect_visible(seq, newest);
     // Stuck (slower than heading_speed, target not reached) without having moved the target
     // on: if the target itself is hidden now (the agent was pushed away from the opening it saw
     // it through, and pulls at it through a wall), the most recent remembered position it can
@@ -571,17 +570,7 @@ struct StepKernel {
         }
         hidden = older;
       }
-      if (seen != seq) {
-        for (int k = 0; k < P.trail_probes; ++k) {
-          const std::uint64_t mid = seen + (hidden - seen) / 2;
-          if (mid == seen) break;
-          if (visible(p, trail.at(mid), rays, s))
-            seen = mid;
-          else
-            hidden = mid;
-        }
-        seq = seen;
-      }
+      if (seen != seq) seq = bisect_visible(seen, hidden);
     }
     while (seq < newest && geo::length(trail.at(seq) - p) < P.trail_reach) ++seq;
     glm::dvec2 target = trail.at(seq);

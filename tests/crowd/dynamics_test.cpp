@@ -34,6 +34,20 @@ std::unique_ptr<CrowdCore> counterflow(int n, const std::vector<Box>& boxes, Cro
   return core;
 }
 
+// Six groups of 25 in two rooms joined by a 1 m door, leaders in the second room: walls,
+// mates and trails all seen through rays.
+std::unique_ptr<CrowdCore> two_room_groups(CrowdParams P = {}) {
+  auto core =
+      std::make_unique<CrowdCore>(crowd_test::make_map(crowd_test::two_rooms(1.0)), nullptr, P, 11);
+  for (int g = 0; g < 6; ++g) {
+    const int gi = core->add_group({15 + (g % 3), 2 + g});
+    for (int k = 0; k < 25; ++k)
+      core->add_agent({0.5 + (k % 5) * 0.8 + (g / 3) * 4.5, 0.5 + (k / 5) * 0.6 + (g % 3) * 3.1},
+                      {0, 0}, gi, 1.2);
+  }
+  return core;
+}
+
 }  // namespace
 
 TEST_SUITE("crowd") {
@@ -74,19 +88,7 @@ TEST_SUITE("crowd") {
   }
 
   TEST_CASE("two-phase stepping gives bit-identical states on 1, 2 and 8 threads") {
-    const auto boxes = crowd_test::two_rooms(1.0);
-    auto build = [&] {
-      auto map = crowd_test::make_map(boxes);
-      auto core = std::make_unique<CrowdCore>(map, nullptr, CrowdParams{}, 11);
-      for (int g = 0; g < 6; ++g) {
-        const int gi = core->add_group({15 + (g % 3), 2 + g});
-        for (int k = 0; k < 25; ++k)
-          core->add_agent(
-              {0.5 + (k % 5) * 0.8 + (g / 3) * 4.5, 0.5 + (k / 5) * 0.6 + (g % 3) * 3.1}, {0, 0},
-              gi, 1.2);
-      }
-      return core;
-    };
+    auto build = [] { return two_room_groups(); };
     std::string hashes[3];
     const int threads[3] = {1, 2, 8};
     std::uint64_t rays = 0;
@@ -109,15 +111,7 @@ TEST_SUITE("crowd") {
     auto rooms = [](bool exhaustive) {
       CrowdParams P;
       P.exhaustive_neighbour_search = exhaustive;
-      auto core = std::make_unique<CrowdCore>(crowd_test::make_map(crowd_test::two_rooms(1.0)),
-                                              nullptr, P, 11);
-      for (int g = 0; g < 6; ++g) {
-        const int gi = core->add_group({15 + (g % 3), 2 + g});
-        for (int k = 0; k < 25; ++k)
-          core->add_agent(
-              {0.5 + (k % 5) * 0.8 + (g / 3) * 4.5, 0.5 + (k / 5) * 0.6 + (g % 3) * 3.1}, {0, 0},
-              gi, 1.2);
-      }
+      auto core = two_room_groups(P);
       for (int s = 0; s < 150; ++s) core->step(0.04, 2);
       return core;
     };
