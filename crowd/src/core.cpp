@@ -365,7 +365,6 @@ struct StepKernel {
   double dt;
   // Gains limited for stability at this dt (see the constants above).
   double gamma, k_contact, delta, psi;
-  double query_range;
   double cos_half;                     // cos of half the field of view
   bool first;                          // first substep of the step
   const std::vector<double>& step_x0;  // positions at the start of the step
@@ -865,8 +864,9 @@ void CrowdCore::substep(double dt, int threads, bool first) {
   im.cell_of.resize(N);
   for (std::size_t i = 0; i < N; ++i)
     if (active_[i]) {
-      const std::int64_t cx = std::int64_t(std::floor((a_.x[i] - im.gx0) / im.cell));
-      const std::int64_t cy = std::int64_t(std::floor((a_.y[i] - im.gy0) / im.cell));
+      // The kernel finds an agent's own cell the same way.
+      const std::int64_t cx = floor_to_int((a_.x[i] - im.gx0) / im.cell);
+      const std::int64_t cy = floor_to_int((a_.y[i] - im.gy0) / im.cell);
       im.cell_of[i] = std::uint32_t(cy * im.ncx + cx);
       ++im.cell_start[im.cell_of[i] + 1];
     }
@@ -904,7 +904,6 @@ void CrowdCore::substep(double dt, int threads, bool first) {
                     std::min(params_.contact_stiffness, kMaxContactDt2 / (dt * dt)),
                     std::min(params_.leader_stiffness, kMaxSpringDt2 / (dt * dt)),
                     std::min(params_.match_gain, kMaxDampingDt / dt),
-                    range,
                     det::cos(0.5 * params_.field_of_view),
                     first,
                     impl_->step_x0,
