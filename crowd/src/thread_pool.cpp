@@ -1,6 +1,7 @@
 #include "thread_pool.h"
 
 #include <algorithm>
+#include <chrono>
 
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
@@ -12,10 +13,27 @@
 namespace synmov::crowd {
 
 namespace {
-// A worker spins this many pause rounds (tens of microseconds) for the next job before it
-// sleeps: a crowd step is a few hundred microseconds, so waking a sleeping thread each step
-// would cost a good share of it; an idle pool still sleeps.
-constexpr int kSpinRounds = 20000;
+// A worker spins this long for the next job before it sleeps: a crowd step is a few hundred
+// microseconds, so waking a sleeping thread each step would cost a good share of it, while a
+// caller doing other work between steps (rendering a frame) loses at most this much of a core.
+// The caller waits as long for the last chunks before it yields. Scheduling only: results never
+// depend on it.
+constexpr auto kSpin = std::chrono::microseconds(50);
+// Pause rounds between clock reads while spinning.
+constexpr int kPausesPerClockRead = 32;
+
+// Spins until done() or kSpin has passed; returns done().
+template <class Done>
+bool spin_until(Done&& done) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (;;) {
+    for (int k = 0; k < kPausesPerClockRead; ++k) {
+      if (done()) return true;
+      SYNMOV_CPU_PAUSE();
+    }
+    if (std::chrono::steady_clock::now() - t0 > kSpin) return done();
+  }
+}
 // Chunks per worker: small enough to balance dense and sparse parts of a crowd, large enough
 // that taking one (an atomic add) is noise.
 constexpr std::size_t kChunksPerWorker = 8;
@@ -50,11 +68,8 @@ void ThreadPool::drain(int worker) {
 void ThreadPool::worker_loop(int index) {
   std::uint64_t seen = 0;
   for (;;) {
-    std::uint64_t g = generation_.load(std::memory_order_acquire);
-    for (int k = 0; g == seen && k < kSpinRounds; ++k) {
-      SYNMOV_CPU_PAUSE();
-      g = generation_.load(std::memory_order_acquire);
-    }
+    std::uint64_t g = seen;
+    spin_until([&] { return (g = generation_.load(std::memory_order_acquire)) != seen; });
     if (g == seen) {
       std::unique_lock<std::mutex> lock(mutex_);
       start_cv_.wait(lock, [&] { return generation_.load(std::memory_order_acquire) != seen; });
@@ -96,12 +111,9 @@ void ThreadPool::run(int threads, std::size_t n, const Job& job) {
   drain(0);
   // The remaining chunks are in flight on workers: wait for them (short), yielding once the
   // wait is long (a worker descheduled on a busy machine needs the core).
-  for (int k = 0; busy_.load(std::memory_order_acquire) != 0; ++k) {
-    if (k < kSpinRounds)
-      SYNMOV_CPU_PAUSE();
-    else
-      std::this_thread::yield();
-  }
+  auto idle = [&] { return busy_.load(std::memory_order_acquire) == 0; };
+  if (!spin_until(idle))
+    while (!idle()) std::this_thread::yield();
   if (!errors_.empty()) {
     std::sort(errors_.begin(), errors_.end(),
               [](const auto& a, const auto& b) { return a.first < b.first; });
