@@ -478,18 +478,23 @@ struct StepKernel {
           std::uint32_t pk[kScanBlock], mk[kScanBlock];
           int np = 0, nm = 0;
           examined += ke - kb;
+          // (The agent itself passes, at distance 0: it is skipped below.)
           for (std::uint32_t k = kb; k < ke; ++k) {
             const double dx = qx[k] - px, dy = qy[k] - py;
             const double d2 = dx * dx + dy * dy;
             const double towards = (qvx[k] - vx) * -dx + (qvy[k] - vy) * -dy;  // closing * dist
-            const bool other = qj[k] != self;
             pk[np] = k;
-            np += int(other & (d2 <= nr2) & ((d2 < r2x4) | (towards > 0)));
-            mk[nm] = k;
-            nm += int(flocking & other & (d2 <= fr2) & (qg[k] == g));
+            np += int((d2 <= nr2) & ((d2 < r2x4) | (towards > 0)));
           }
+          if (flocking)
+            for (std::uint32_t k = kb; k < ke; ++k) {
+              const double dx = qx[k] - px, dy = qy[k] - py;
+              mk[nm] = k;
+              nm += int((dx * dx + dy * dy <= fr2) & (qg[k] == g) & (qj[k] != self));
+            }
           for (int t = 0; t < np; ++t) {
             const std::uint32_t k = pk[t];
+            if (qj[k] == self) continue;
             const double dx = qx[k] - px, dy = qy[k] - py;
             const double d2 = dx * dx + dy * dy;
             const double towards = (qvx[k] - vx) * -dx + (qvy[k] - vy) * -dy;
