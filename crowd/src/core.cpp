@@ -476,6 +476,7 @@ struct StepKernel {
         for (std::uint32_t kb = run_begin[q]; kb < run_end[q]; kb += kScanBlock) {
           const std::uint32_t ke = std::min<std::uint32_t>(run_end[q], kb + kScanBlock);
           std::uint32_t pk[kScanBlock], mk[kScanBlock];
+          double pd2[kScanBlock], ptw[kScanBlock];  // d2 and towards of the kept slots
           int np = 0, nm = 0;
           examined += ke - kb;
           // (The agent itself passes, at distance 0: it is skipped below.)
@@ -483,7 +484,7 @@ struct StepKernel {
             const double dx = qx[k] - px, dy = qy[k] - py;
             const double d2 = dx * dx + dy * dy;
             const double towards = (qvx[k] - vx) * -dx + (qvy[k] - vy) * -dy;  // closing * dist
-            pk[np] = k;
+            pk[np] = k, pd2[np] = d2, ptw[np] = towards;
             np += int((d2 <= nr2) & ((d2 < r2x4) | (towards > 0)));
           }
           if (flocking)
@@ -495,9 +496,7 @@ struct StepKernel {
           for (int t = 0; t < np; ++t) {
             const std::uint32_t k = pk[t];
             if (qj[k] == self) continue;
-            const double dx = qx[k] - px, dy = qy[k] - py;
-            const double d2 = dx * dx + dy * dy;
-            const double towards = (qvx[k] - vx) * -dx + (qvy[k] - vy) * -dy;
+            const double d2 = pd2[t], towards = ptw[t];
             // Priority: overlapping people first (deepest first), then by time to impact;
             // people neither overlapping nor approaching exert no force and are skipped (pass
             // one), so the max_neighbours slots go to those that matter (a fast approacher
