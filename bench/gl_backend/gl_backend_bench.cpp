@@ -52,13 +52,6 @@ void add_grid(synmov::Mesh& m, glm::dvec3 o, glm::dvec3 u, glm::dvec3 v, int nu,
     }
 }
 
-void look_at(synmov::Camera& cam, glm::dvec3 eye, glm::dvec3 target) {
-  const glm::dvec3 f = glm::normalize(target - eye);
-  const glm::dvec3 r = glm::normalize(glm::cross(f, glm::dvec3(0, 0, 1)));
-  cam.R = glm::transpose(glm::dmat3(r, glm::cross(f, r), f));
-  cam.t = -(cam.R * eye);
-}
-
 // ~50k static triangles (a 100x100 floor grid and four 75x50 wall grids, 50,000 triangles)
 // plus 30 boxes of 960 triangles (each face an 8x10 grid), three lights.
 Frame synthetic() {
@@ -114,7 +107,7 @@ Frame synthetic() {
   f.camera.fx = f.camera.fy = 500;
   f.camera.cx = 319.5;
   f.camera.cy = 239.5;
-  look_at(f.camera, {-9, -9, 2.5}, {3, 3, 0.8});
+  f.camera.look_at({-9, -9, 2.5}, {3, 3, 0.8});
   return f;
 }
 

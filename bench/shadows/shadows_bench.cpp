@@ -23,14 +23,6 @@ using namespace synmov;
 
 namespace {
 
-void look_at(Camera& cam, const glm::dvec3& eye, const glm::dvec3& target) {
-  const glm::dvec3 f = glm::normalize(target - eye);
-  const glm::dvec3 r = glm::normalize(glm::cross(f, glm::dvec3(0, 0, 1)));
-  const glm::dvec3 d = glm::cross(f, r);
-  cam.R = glm::transpose(glm::dmat3(r, d, f));
-  cam.t = -(cam.R * eye);
-}
-
 // Planar grid of nu x nv quads (2 nu nv triangles).
 Mesh grid(const std::string& name, glm::dvec3 o, glm::dvec3 u, glm::dvec3 v, int nu, int nv,
           std::uint16_t object) {
@@ -121,7 +113,7 @@ Bench make_bench(int n_casters, int n_lights) {
   b.camera.fx = b.camera.fy = 520;
   b.camera.cx = 319.5;
   b.camera.cy = 239.5;
-  look_at(b.camera, {0, -5, 3}, {0, 4, 0.5});
+  b.camera.look_at({0, -5, 3}, {0, 4, 0.5});
   return b;
 }
 
@@ -146,25 +138,6 @@ Case run_case(Renderer& r, int threads, int n_casters, int n_lights, int runs) {
   c.on_ms = bench::time_runs([&] { r.render(list, o); }, runs).median_ms;
   c.stats = sv.stats;
   return c;
-}
-
-// Moller-Trumbore in double as the library computes it, for the --dump-disagreements listing of
-// every triangle a disagreeing ray crosses.
-double ref_triangle(const glm::dvec3& p, const glm::dvec3& d, const glm::dvec3& a,
-                    const glm::dvec3& b, const glm::dvec3& c) {
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  const glm::dvec3 e1 = b - a, e2 = c - a;
-  const glm::dvec3 h = glm::cross(d, e2);
-  const double det = glm::dot(e1, h);
-  if (det == 0.0) return kInf;
-  const double inv = 1.0 / det;
-  const glm::dvec3 s = p - a;
-  const double u = glm::dot(s, h) * inv;
-  if (u < 0.0 || u > 1.0) return kInf;
-  const glm::dvec3 q = glm::cross(s, e1);
-  const double v = glm::dot(d, q) * inv;
-  if (v < 0.0 || u + v > 1.0) return kInf;
-  return glm::dot(e2, q) * inv;
 }
 
 // Baseline for the shadow-instance channel: the straightforward per-pixel ray cast that
@@ -228,7 +201,7 @@ void dump_disagreements(const ShadowVolumes& sv, const FrameBuffers& fb, double 
             const glm::dvec3 a = c.positions[c.indices[3 * t]],
                              b = c.positions[c.indices[3 * t + 1]],
                              cc = c.positions[c.indices[3 * t + 2]];
-            const double s = ref_triangle(p, d, a, b, cc);
+            const double s = segment_triangle(p, d, a, b, cc);
             const glm::dvec3 nrm = glm::normalize(glm::cross(b - a, cc - a));
             const double plane = glm::dot(p - a, nrm);
             if (std::isfinite(s) && s > -1e-3 && s < 1.0)

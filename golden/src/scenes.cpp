@@ -168,7 +168,7 @@ Camera make_camera(int w, int h, double hfov_deg, glm::dvec3 eye, glm::dvec3 tar
   c.cx = (w - 1) / 2.0;
   c.cy = (h - 1) / 2.0;
   c.near = near;
-  look_at(c, eye, target);
+  c.look_at(eye, target);
   return c;
 }
 
@@ -550,15 +550,6 @@ std::unique_ptr<GoldenScene> triangle_soup() {
 }
 
 }  // namespace
-
-void look_at(Camera& cam, const glm::dvec3& eye, const glm::dvec3& target) {
-  const glm::dvec3 f = glm::normalize(target - eye);
-  const glm::dvec3 r = glm::normalize(glm::cross(f, glm::dvec3(0, 0, 1)));
-  const glm::dvec3 d = glm::cross(f, r);
-  // Rows of R are the camera axes (x right, y down, z forward) in world coordinates.
-  cam.R = glm::transpose(glm::dmat3(r, d, f));
-  cam.t = -(cam.R * eye);
-}
 
 std::vector<std::unique_ptr<GoldenScene>> targeted_scenes() {
   std::vector<std::unique_ptr<GoldenScene>> v;

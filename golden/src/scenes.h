@@ -29,9 +29,6 @@ struct GoldenScene {
   GoldenScene& operator=(const GoldenScene&) = delete;
 };
 
-/// World-to-camera pose looking from `eye` at `target` (world z up), OpenCV axes.
-void look_at(Camera& cam, const glm::dvec3& eye, const glm::dvec3& target);
-
 /// The targeted scenes, in a fixed order (names unique).
 std::vector<std::unique_ptr<GoldenScene>> targeted_scenes();
 

@@ -24,6 +24,24 @@ Camera Camera::resized(int new_width, int new_height) const {
   return c;
 }
 
+void Camera::look_at(const glm::dvec3& eye, const glm::dvec3& target) {
+  const glm::dvec3 f = target - eye;
+  const double len = glm::length(f);
+  if (!(len > kLookAtMinDistance))
+    throw Error("Camera::look_at: target coincides with the eye (camera '" + id + "')");
+  const glm::dvec3 z = f / len;
+  // Right = forward x world up; undefined when looking straight up or down.
+  const glm::dvec3 xr = glm::cross(z, glm::dvec3(0, 0, 1));
+  if (!(glm::length(xr) > kLookAtMinSine))
+    throw Error("Camera::look_at: view direction is parallel to world up (+z) (camera '" + id +
+                "')");
+  const glm::dvec3 x = glm::normalize(xr);
+  const glm::dvec3 y = glm::cross(z, x);  // image down
+  // Rows of R are the camera axes in world coordinates (glm is column-major: R[col][row]).
+  for (int c = 0; c < 3; ++c) R[c][0] = x[c], R[c][1] = y[c], R[c][2] = z[c];
+  t = -(R * eye);
+}
+
 glm::dmat4 Camera::clip_from_world() const {
   // Clip from camera frame (see lib.h), column-major: P[col][row].
   glm::dmat4 P(0.0);

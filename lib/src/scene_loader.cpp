@@ -407,18 +407,14 @@ void parse_camera(const Reader& rd, const json& j, const std::string& path, Came
     const double hfov = rd.number(rd.required(j, path, "hfov_deg"), child(path, "hfov_deg"));
     if (!(hfov > 0.0 && hfov <= 170.0))
       rd.fail(child(path, "hfov_deg"), "hfov_deg must be in (0, 170] (got " + fmt(hfov) + ")");
+    // Camera::look_at's conditions, reported with the field's pointer.
     const glm::dvec3 f = target - pos;
     const double len = glm::length(f);
-    if (!(len > 1e-6)) rd.fail(child(path, "look_at"), "look_at coincides with position");
-    const glm::dvec3 z = f / len;
-    // Right = forward x world up; undefined when looking straight up or down.
-    const glm::dvec3 xr = glm::cross(z, glm::dvec3(0, 0, 1));
-    if (!(glm::length(xr) > 1e-6))
+    if (!(len > kLookAtMinDistance))
+      rd.fail(child(path, "look_at"), "look_at coincides with position");
+    if (!(glm::length(glm::cross(f / len, glm::dvec3(0, 0, 1))) > kLookAtMinSine))
       rd.fail(child(path, "look_at"), "view direction is parallel to world up (+z); tilt it");
-    const glm::dvec3 x = glm::normalize(xr);
-    const glm::dvec3 y = glm::cross(z, x);  // image down
-    for (int c = 0; c < 3; ++c) cam.R[c][0] = x[c], cam.R[c][1] = y[c], cam.R[c][2] = z[c];
-    cam.t = -(cam.R * pos);
+    cam.look_at(pos, target);
     const double pi = 3.14159265358979323846;
     cam.fx = cam.fy = 0.5 * cam.width / std::tan(0.5 * hfov * pi / 180.0);
     cam.cx = 0.5 * (cam.width - 1);

@@ -307,23 +307,26 @@ bool segment_hits_box(const glm::dvec3& p, const glm::dvec3& d, const glm::dvec3
   return segment_box_entry(p, d, lo, hi, entry);
 }
 
-// Moller-Trumbore in double: the segment parameter of the hit, or +inf.
-double segment_triangle(const glm::dvec3& p, const glm::dvec3& d, const glm::dvec3& a,
-                        const glm::dvec3& b, const glm::dvec3& c) {
+// A triangle as Moller-Trumbore uses it: vertex a and the edges b - a, c - a (precomputed once
+// per caster triangle for the per-pixel casts).
+struct RayTriangle {
+  glm::dvec3 a, e1, e2;
+};
+
+// Moller-Trumbore in double on a precomputed triangle: the segment parameter of the hit, or +inf.
+double segment_triangle_pre(const glm::dvec3& p, const glm::dvec3& d, const RayTriangle& tri) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  const glm::dvec3 e1 = b - a, e2 = c - a;
-  const glm::dvec3 h = glm::cross(d, e2);
-  const double det = glm::dot(e1, h);
+  const glm::dvec3 h = glm::cross(d, tri.e2);
+  const double det = glm::dot(tri.e1, h);
   if (det == 0.0) return kInf;
   const double inv = 1.0 / det;
-  const glm::dvec3 s = p - a;
+  const glm::dvec3 s = p - tri.a;
   const double u = glm::dot(s, h) * inv;
   if (u < 0.0 || u > 1.0) return kInf;
-  const glm::dvec3 q = glm::cross(s, e1);
+  const glm::dvec3 q = glm::cross(s, tri.e1);
   const double v = glm::dot(d, q) * inv;
   if (v < 0.0 || u + v > 1.0) return kInf;
-  const double t = glm::dot(e2, q) * inv;
-  return t;
+  return glm::dot(tri.e2, q) * inv;
 }
 
 // Blocked lights (bits) among `filter` for point p; nearest blocker's instance id.
@@ -371,28 +374,6 @@ std::uint16_t cast(const ShadowVolumes& sv, const glm::dvec3& p, std::uint32_t f
   return mask;
 }
 
-// A caster triangle as segment_triangle uses it: vertex a and the edges b - a, c - a (the
-// same subtractions, so the results are bit-identical).
-struct RayTriangle {
-  glm::dvec3 a, e1, e2;
-};
-
-// segment_triangle on a precomputed triangle: the same operations in the same order.
-double segment_triangle_pre(const glm::dvec3& p, const glm::dvec3& d, const RayTriangle& tri) {
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  const glm::dvec3 h = glm::cross(d, tri.e2);
-  const double det = glm::dot(tri.e1, h);
-  if (det == 0.0) return kInf;
-  const double inv = 1.0 / det;
-  const glm::dvec3 s = p - tri.a;
-  const double u = glm::dot(s, h) * inv;
-  if (u < 0.0 || u > 1.0) return kInf;
-  const glm::dvec3 q = glm::cross(s, tri.e1);
-  const double v = glm::dot(d, q) * inv;
-  if (v < 0.0 || u + v > 1.0) return kInf;
-  return glm::dot(tri.e2, q) * inv;
-}
-
 // Slack (segment parameter, dimensionless, segments have parameter range [0, 1]) when skipping a
 // caster whose box entry lies beyond the best hit so far: the entry and the triangle hit are
 // computed by different roundings (about 1e-16 relative), so a box is skipped only when it
@@ -411,6 +392,10 @@ struct Candidate {
   double entry;
   std::uint32_t order;  // position in sv.drawn[li], or group index within a caster
 };
+// Nearest box entry first; equal entries in drawn (or group) order.
+bool nearer_entry(const Candidate& x, const Candidate& y) {
+  return x.entry < y.entry || (x.entry == y.entry && x.order < y.order);
+}
 
 std::uint16_t nearest_blocker(const ShadowVolumes& sv, const std::vector<FastCaster>& fc,
                               const glm::dvec3& p, std::uint32_t filter,
@@ -432,9 +417,7 @@ std::uint16_t nearest_blocker(const ShadowVolumes& sv, const std::vector<FastCas
       double entry = 0.0;
       if (segment_box_entry(p, d, c.lo, c.hi, entry)) cand.push_back({entry, k});
     }
-    std::sort(cand.begin(), cand.end(), [](const Candidate& x, const Candidate& y) {
-      return x.entry < y.entry || (x.entry == y.entry && x.order < y.order);
-    });
+    std::sort(cand.begin(), cand.end(), nearer_entry);
     // A later light only matters when its hit is nearer than `best` (strict, as in cast()).
     const double cap = best / len;
     double t_light = kInf;
@@ -454,9 +437,7 @@ std::uint16_t nearest_blocker(const ShadowVolumes& sv, const std::vector<FastCas
         if (segment_box_entry(p, d, c.group_lo[g], c.group_hi[g], entry))
           groups.push_back({entry, g});
       }
-      std::sort(groups.begin(), groups.end(), [](const Candidate& x, const Candidate& y) {
-        return x.entry < y.entry || (x.entry == y.entry && x.order < y.order);
-      });
+      std::sort(groups.begin(), groups.end(), nearer_entry);
       for (const Candidate& g : groups) {
         if (g.entry > std::min(t_light, cap) + kBoxSkipSlack) break;
         const std::size_t t_end = std::min(nt, std::size_t(g.order + 1) * kShadowRayGroup);
@@ -548,6 +529,11 @@ double segment_distance(const glm::dvec3& p0, const glm::dvec3& p1, const glm::d
 }
 
 }  // namespace
+
+double segment_triangle(const glm::dvec3& p, const glm::dvec3& d, const glm::dvec3& a,
+                        const glm::dvec3& b, const glm::dvec3& c) {
+  return segment_triangle_pre(p, d, RayTriangle{a, b - a, c - a});
+}
 
 std::uint16_t ray_cast_shadow(const ShadowVolumes& shadows, const glm::dvec3& p,
                               std::uint16_t* nearest_instance, std::uint16_t lights) {

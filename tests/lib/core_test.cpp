@@ -101,6 +101,23 @@ TEST_SUITE("lib") {
     CHECK(glm::length(o) < 1e-12);
   }
 
+  TEST_CASE("Camera::look_at puts the target on the optical axis with image-down towards -z") {
+    synmov::Camera c = test_camera();
+    const glm::dvec3 eye(1, -4, 2.5), target(3, 2, 0.5);
+    c.look_at(eye, target);
+    CHECK(glm::length(c.centre() - eye) < 1e-12);
+    const glm::dvec3 q = c.to_camera(target);
+    CHECK(std::abs(q.x) < 1e-12);
+    CHECK(std::abs(q.y) < 1e-12);
+    CHECK(q.z == doctest::Approx(glm::length(target - eye)).epsilon(1e-12));
+    // A point above the target is up in the image (negative y), and R is a rotation.
+    CHECK(c.to_camera(target + glm::dvec3(0, 0, 1)).y < 0);
+    CHECK(glm::determinant(c.R) == doctest::Approx(1.0).epsilon(1e-12));
+    CHECK_THROWS_WITH_AS(c.look_at(eye, eye), doctest::Contains("coincides"), synmov::Error);
+    CHECK_THROWS_WITH_AS(c.look_at(eye, eye + glm::dvec3(0, 0, -2)), doctest::Contains("parallel"),
+                         synmov::Error);
+  }
+
   TEST_CASE("Camera::resized keeps the field of view") {
     const synmov::Camera c = test_camera();
     const synmov::Camera r = c.resized(320, 240);

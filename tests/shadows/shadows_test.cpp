@@ -21,17 +21,6 @@ using namespace synmov;
 
 namespace {
 
-void look_at(Camera& cam, const glm::dvec3& eye, const glm::dvec3& target) {
-  const glm::dvec3 f = glm::normalize(target - eye);
-  glm::dvec3 r = glm::cross(f, glm::dvec3(0, 0, 1));
-  if (glm::length(r) < 1e-9) r = glm::dvec3(1, 0, 0);
-  r = glm::normalize(r);
-  const glm::dvec3 d = glm::cross(f, r);  // camera y (down)
-  // Rows of R are the camera axes in world coordinates.
-  cam.R = glm::transpose(glm::dmat3(r, d, f));
-  cam.t = -(cam.R * eye);
-}
-
 // Box with 24 vertices (4 per face, as characters' meshes duplicate vertices per face), so the
 // caster must be welded before its adjacency is known.
 Mesh box_mesh(const std::string& name, glm::dvec3 lo, glm::dvec3 hi, std::uint16_t instance) {
@@ -91,7 +80,7 @@ std::unique_ptr<TestScene> floor_scene(int w = 160, int h = 120) {
   s->camera.fx = s->camera.fy = 0.9 * w;
   s->camera.cx = (w - 1) / 2.0;
   s->camera.cy = (h - 1) / 2.0;
-  look_at(s->camera, {0, -6, 4}, {0, 0, 0});
+  s->camera.look_at({0, -6, 4}, {0, 0, 0});
   return s;
 }
 
@@ -168,7 +157,7 @@ TEST_SUITE("shadows") {
     // The camera sits between a large slab and the floor, in the slab's shadow.
     s->scene.lights.push_back(light({0.0, 0.0, 6.0}, glm::vec3(30.0f)));
     s->casters.push_back(box_mesh("slab", {-3, -8, 3.0}, {3, 2, 3.3}, 3));
-    look_at(s->camera, {0, -4, 1.5}, {0, 0, 0});
+    s->camera.look_at({0, -4, 1.5}, {0, 0, 0});
     s->build();
     const FrameBuffers fb = render_sw(s->list);
     check_agreement(*s, fb, 1000);
@@ -463,7 +452,7 @@ TEST_SUITE("shadows") {
       for (int k = 0; k < 10; ++k) a.step(in, 0.04);
       append_pose(pose_person(model, a.state(), id), s->casters, s->materials);
     }
-    look_at(s->camera, {0.5, -4.5, 2.2}, {0, 1, 0.6});
+    s->camera.look_at({0.5, -4.5, 2.2}, {0, 1, 0.6});
     REQUIRE_NOTHROW(s->build());
     CHECK(s->volumes.stats.casters == int(s->casters.size()));
     const FrameBuffers fb = render_sw(s->list);
@@ -481,7 +470,7 @@ TEST_SUITE("shadows") {
       s->scene.lights.push_back(light({2.0, 1.0, 4.0}, glm::vec3(5.0f, 20.0f, 5.0f)));
       s->casters.push_back(box_mesh("a", {-0.4, -0.4, 1.0}, {0.4, 0.4, 1.8}, 1));
       s->casters.push_back(box_mesh("b", {1.0, -1.0, 0.0}, {1.5, -0.5, 2.0}, 2));
-      if (variant == 1) look_at(s->camera, {0, -1, 1.2}, {0, 3, 0});  // inside a volume
+      if (variant == 1) s->camera.look_at({0, -1, 1.2}, {0, 3, 0});  // inside a volume
       if (variant == 2) s->casters.push_back(box_mesh("c", {-0.3, -8, 2}, {0.3, 1, 2.4}, 3));
       s->build();
       RenderOptions o;

@@ -171,6 +171,10 @@ struct Camera {
   glm::dvec3 centre() const;
   /// Same view at another resolution: K scaled so the field of view is unchanged.
   Camera resized(int new_width, int new_height) const;
+  /// Sets R and t to look from `eye` at `target` (world metres, +z up): the camera's x is
+  /// right, y image-down, z forward. Throws Error when target is within kLookAtMinDistance of
+  /// eye or the view is within kLookAtMinSine of straight up or down (no "right").
+  void look_at(const glm::dvec3& eye, const glm::dvec3& target);
   /// World point to camera frame.
   glm::dvec3 to_camera(const glm::dvec3& world) const { return R * world + t; }
   /// Clip coordinates of a world point (see the top of this file), in double.
@@ -178,6 +182,11 @@ struct Camera {
   /// The 4x4 clip-from-world matrix (column-major, glm convention), in double.
   glm::dmat4 clip_from_world() const;
 };
+
+/// Camera::look_at refuses a target closer than this to the eye, metres.
+inline constexpr double kLookAtMinDistance = 1e-6;
+/// ... and a view direction whose angle to +z has a sine below this, 1.
+inline constexpr double kLookAtMinSine = 1e-6;
 
 /// Point light. Irradiance contribution at distance d: intensity / (constant + linear d +
 /// quadratic d^2), times the Lambert cosine.
@@ -510,6 +519,11 @@ glm::dvec3 back_project(const Camera& camera, int x, int y, double z);
 std::uint16_t ray_cast_shadow(const ShadowVolumes& shadows, const glm::dvec3& p,
                               std::uint16_t* nearest_instance = nullptr,
                               std::uint16_t lights = 0xffffu);
+/// Moller-Trumbore in double: the parameter s of the point p + s d where the line meets
+/// triangle (a, b, c) (either side), or +inf when it misses it or is parallel to its plane. The
+/// test ray_cast_shadow uses, for callers that check or explain its answers.
+double segment_triangle(const glm::dvec3& p, const glm::dvec3& d, const glm::dvec3& a,
+                        const glm::dvec3& b, const glm::dvec3& c);
 /// Hits this close to the surface point (metres) are the surface itself (depth quantisation).
 inline constexpr double kShadowRayOffset = 2.0e-3;
 
