@@ -275,6 +275,22 @@ inline void row_span(const std::int64_t ey[3], const std::int32_t step_x[3], int
   }
 }
 
+// The rows y0..y1 of triangle t, clipped to columns x0..x1: fn(py, xa, xb) for each row the
+// triangle covers (pixels xa..xb), edge functions stepped exactly once per row.
+template <class Fn>
+[[gnu::always_inline]] inline void for_each_span(const SetupTri& t, int x0, int x1, int y0, int y1,
+                                                 Fn&& fn) {
+  std::int64_t ey[3];
+  edges_at(t, x0, y0, ey);
+  const int width = x1 - x0;
+  for (int py = y0; py <= y1; ++py) {
+    int lo, hi;
+    row_span(ey, t.step_x, width, lo, hi);
+    for (int i = 0; i < 3; ++i) ey[i] += t.step_y[i];
+    if (lo <= hi) fn(py, x0 + lo, x0 + hi);
+  }
+}
+
 // Depth-fail (Carmack's reverse) stencil counts of every light's shadow volumes over one tile,
 // against the tile's final 24-bit depths: a volume fragment that fails the depth test (z24 >=
 // stored, as GL_LESS fails) increments the light's counter on a back face and decrements it on
@@ -331,26 +347,19 @@ template <bool kAvx2>
         if (double(zmax) + slack < double(zmin)) continue;
       }
       const std::int32_t delta = t.front ? -1 : 1;
-      std::int64_t ey[3];
-      edges_at(t, x0, y0, ey);
-      const int width = x1 - x0;
-      for (int py = y0; py <= y1; ++py) {
-        int lo, hi;
-        row_span(ey, t.step_x, width, lo, hi);
-        for (int i = 0; i < 3; ++i) ey[i] += t.step_y[i];
-        if (lo > hi) continue;
+      for_each_span(t, x0, x1, y0, y1, [&](int py, int xa, int xb) {
         const int row = (py - py0) * kTileSize - px0;
         const float fy = float(py);
         const std::uint32_t* zrow = &s.z[row];
         std::int32_t* srow = &s.stencil[row];
-        int px = x0 + lo;
-        if constexpr (kAvx2) px = stencil_span_avx2(t.z, fy, px, x0 + hi, delta, zrow, srow);
-        for (; px <= x0 + hi; ++px) {
+        int px = xa;
+        if constexpr (kAvx2) px = stencil_span_avx2(t.z, fy, px, xb, delta, zrow, srow);
+        for (; px <= xb; ++px) {
           const std::uint32_t z24 =
               depth24_from_float(std::fma(t.z.dady, fy, std::fma(t.z.dadx, float(px), t.z.a0)));
           if (!(z24 < zrow[px])) srow[px] += delta;
         }
-      }
+      });
     }
   }
   flush();
@@ -380,20 +389,12 @@ template <bool kCoverage, bool kAvx2>
       const int y0 = std::max(t.y0, py0), y1 = std::min(t.y1, py0 + th - 1);
       if (x0 > x1 || y0 > y1) continue;
       const std::uint32_t id = (std::uint32_t(c) << kChunkShift) | ti;
-      std::int64_t ey[3];
-      edges_at(t, x0, y0, ey);
-      const int width = x1 - x0;
-      for (int py = y0; py <= y1; ++py) {
-        int lo, hi;
-        row_span(ey, t.step_x, width, lo, hi);
-        for (int i = 0; i < 3; ++i) ey[i] += t.step_y[i];
-        if (lo > hi) continue;
+      for_each_span(t, x0, x1, y0, y1, [&](int py, int xa, int xb) {
         const int row = (py - py0) * kTileSize - px0;
-        const int xa = x0 + lo, xb = x0 + hi;
         if (kCoverage) {
           for (int px = xa; px <= xb; ++px)
             if (s.count[row + px] < 0xffffu) ++s.count[row + px];
-          continue;
+          return;
         }
         const float fy = float(py);
         std::uint32_t* zrow = &s.z[row];
@@ -408,7 +409,7 @@ template <bool kCoverage, bool kAvx2>
           zrow[px] = pass ? z24 : old;
           idrow[px] = pass ? id : idrow[px];
         }
-      }
+      });
     }
   }
   // Shadow volumes: depth-fail stencil counting per light against this tile's final depths.
