@@ -1,45 +1,10 @@
-# Debian 12's OpenImageIOConfig.cmake names /usr/include/opencv4, which libopenimageio-dev does
-# not install, so the imported target is unusable; pkg-config describes the same library.
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
-find_package(OpenSSL REQUIRED)
+# lib/: the core in three layers, each a module of its own (base <- scene <- render), and
+# synmov::lib, which is all three with the umbrella header synmov/lib.h.
+add_subdirectory(base)
+add_subdirectory(scene)
+add_subdirectory(render)
 
-# Embed scenes/museum.json as raw string literals (re-run when the file changes).
-set(SYNMOV_MUSEUM_JSON ${PROJECT_SOURCE_DIR}/scenes/museum.json)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${SYNMOV_MUSEUM_JSON})
-file(READ ${SYNMOV_MUSEUM_JSON} museum_text)
-set(museum_delim "synmov_museum")
-string(FIND "${museum_text}" ")${museum_delim}\"" museum_clash)
-if(NOT museum_clash EQUAL -1)
-  message(FATAL_ERROR "scenes/museum.json contains the raw-string delimiter )${museum_delim}\"")
-endif()
-set(SYNMOV_MUSEUM_CHUNK 4096)
-string(LENGTH "${museum_text}" museum_len)
-set(SYNMOV_MUSEUM_CHUNKS "")
-set(museum_pos 0)
-while(museum_pos LESS museum_len)
-  string(SUBSTRING "${museum_text}" ${museum_pos} ${SYNMOV_MUSEUM_CHUNK} museum_piece)
-  string(APPEND SYNMOV_MUSEUM_CHUNKS "    R\"${museum_delim}(${museum_piece})${museum_delim}\",\n")
-  math(EXPR museum_pos "${museum_pos} + ${SYNMOV_MUSEUM_CHUNK}")
-endwhile()
-configure_file(src/museum_json.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/museum_json.cpp @ONLY)
-
-synmov_module(lib
-  SOURCES
-    src/camera.cpp
-    src/color.cpp
-    src/draw_list.cpp
-    src/errors.cpp
-    src/floor_plan.cpp
-    src/image_io.cpp
-    src/oracle.cpp
-    src/random.cpp
-    src/scene_loader.cpp
-    src/scene_museum.cpp
-    src/scene_validate.cpp
-    src/sha256.cpp
-    src/shadow_volume.cpp
-    src/static_geometry.cpp
-    ${CMAKE_CURRENT_BINARY_DIR}/museum_json.cpp
-  DEPS glm::glm Threads::Threads
-  PRIVATE_DEPS PkgConfig::OIIO OpenSSL::Crypto nlohmann_json::nlohmann_json)
+add_library(synmov_lib INTERFACE)
+add_library(synmov::lib ALIAS synmov_lib)
+target_include_directories(synmov_lib INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(synmov_lib INTERFACE synmov::base synmov::scene synmov::render)

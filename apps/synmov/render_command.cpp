@@ -93,8 +93,8 @@ RenderArgs parse_args(int argc, char** argv) {
       const std::string v = r.value(tok);
       const auto x = v.find('x');
       if (x == std::string::npos) throw UsageError("--size: expected WxH, got '" + v + "'");
-      a.width = int(parse_int("--size", v.substr(0, x), 1, 16384));
-      a.height = int(parse_int("--size", v.substr(x + 1), 1, 16384));
+      a.width = int(parse_int("--size", v.substr(0, x), 1, kMaxImageSide));
+      a.height = int(parse_int("--size", v.substr(x + 1), 1, kMaxImageSide));
     } else if (tok == "--threads") {
       a.threads = int(parse_int(tok, r.value(tok), 1, 256));
     } else if (tok == "--backend") {

@@ -344,39 +344,9 @@ class GlRenderer final : public Renderer {
                   std::to_string(gl::kMaxLights) + " supported");
     if (list.width <= 0 || list.height <= 0 || list.width > max_size_ || list.height > max_size_)
       throw Error("gl backend: draw list size " + std::to_string(list.width) + "x" +
-                  std::to_string(list.height) + " outside 1.." + std::to_string(max_size_));
-    // The same input rules as the software renderer (raster/src/setup.cpp validate), so a
-    // list one backend rejects the other rejects too.
-    for (std::size_t i = 0; i < list.vertices.size(); ++i) {
-      const glm::vec4& c = list.vertices[i].clip;
-      if (!std::isfinite(c.x) || !std::isfinite(c.y) || !std::isfinite(c.z) || !std::isfinite(c.w))
-        throw Error("gl backend: vertex " + std::to_string(i) +
-                    " has a non-finite clip coordinate");
-    }
-    for (std::uint32_t idx : list.indices)
-      if (idx >= list.vertices.size())
-        throw Error("gl backend: vertex index " + std::to_string(idx) + " out of range (" +
-                    std::to_string(list.vertices.size()) + " vertices)");
-    for (std::size_t b = 0; b < list.batches.size(); ++b) {
-      const DrawBatch& batch = list.batches[b];
-      const std::string where = "gl backend: draw batch " + std::to_string(b) + ": ";
-      if (batch.index_count % 3 != 0)
-        throw Error(where + "index count " + std::to_string(batch.index_count) +
-                    " is not a multiple of 3");
-      if (std::uint64_t(batch.first_index) + batch.index_count > list.indices.size())
-        throw Error(where + "indices run past the end of the index list");
-      if (batch.material < 0 || std::size_t(batch.material) >= list.materials.size())
-        throw Error(where + "material " + std::to_string(batch.material) + " out of range");
-      const int tex = list.materials[batch.material].texture;
-      if (tex >= 0) {
-        if (list.textures == nullptr || std::size_t(tex) >= list.textures->size())
-          throw Error(where + "texture " + std::to_string(tex) + " not in the draw list");
-        const Image<std::uint8_t>& img = (*list.textures)[tex];
-        if (img.channels != 3 || img.width <= 0 || img.height <= 0 ||
-            img.pixels.size() != std::size_t(img.width) * img.height * 3)
-          throw Error(where + "texture " + std::to_string(tex) + " is not a 3-channel image");
-      }
-    }
+                  std::to_string(list.height) + " outside 1.." + std::to_string(max_size_) +
+                  " (this OpenGL's renderbuffer limit)");
+    validate_draw_list(list);  // the input rules both backends share
   }
 
   void ensure_framebuffer(int w, int h) {

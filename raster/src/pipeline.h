@@ -17,11 +17,6 @@ inline constexpr int kFixedOne = 1 << kFixedOrder;
 /// 64x64 pixel tiles, as llvmpipe's TILE_SIZE.
 inline constexpr int kTileOrder = 6;
 inline constexpr int kTileSize = 1 << kTileOrder;
-/// Largest framebuffer side. Keeps every snapped coordinate below 2^21 so that the edge steps
-/// (dcdx << 8) fit in 32 bits (< 2^30) and the edge constants c in 64 bits (< 2^45); see
-/// docs/rasterization.md for the bound.
-inline constexpr int kMaxSize = 8192;
-
 /// Perspective-interpolated vertex attributes: world xyz, normal xyz, uv.
 inline constexpr int kNumAttribs = 8;
 
@@ -75,9 +70,6 @@ struct SetupParams {
   bool need_attr_planes = false;  ///< RGB requested
   ClipInterpolation clip_interpolation = ClipInterpolation::kDivide;
 };
-
-/// Validates the draw list (throws Error naming the problem).
-void validate(const DrawList& list);
 
 /// Vertex stage: clip masks and window positions of every vertex of the list, in list order.
 void process_vertices(const DrawList& list, std::size_t begin, std::size_t end,

@@ -108,7 +108,7 @@ class SoftwareRenderer final : public Renderer {
 
   FrameBuffers render(const DrawList& list, const RenderOptions& options) override {
     check_threads(options.threads);
-    validate(list);
+    validate_draw_list(list);
     const ChannelMask requested = options.channels;
     // The shadow channels are derived from the stencil mask, metric depth (shadow instance)
     // and instance ids (labels); those are rendered internally when needed.
@@ -117,7 +117,7 @@ class SoftwareRenderer final : public Renderer {
     const bool shadow_work = list.shadows != nullptr && !list.shadows->volumes.batches.empty() &&
                              (requested & (kChannelRgb | kChannelShadow | kChannelLabels)) != 0;
     if (list.shadows != nullptr) {
-      validate(list.shadows->volumes);
+      validate_draw_list(list.shadows->volumes);
       if (list.shadows->volumes.width != list.width || list.shadows->volumes.height != list.height)
         throw Error("draw list: shadow volumes are for a " +
                     std::to_string(list.shadows->volumes.width) + "x" +
@@ -199,7 +199,7 @@ std::unique_ptr<Renderer> make_software_renderer(const SoftwareRasterConfig& con
 Image<std::uint16_t> rasterize_coverage(const DrawList& list, int threads,
                                         const SoftwareRasterConfig& config) {
   raster::check_threads(threads);
-  raster::validate(list);
+  validate_draw_list(list);
   raster::SetupParams params;
   params.width = list.width;
   params.height = list.height;

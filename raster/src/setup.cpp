@@ -11,52 +11,6 @@
 
 namespace synmov::raster {
 
-namespace {
-
-std::string batch_where(std::size_t b) {
-  return "draw list: batch " + std::to_string(b) + ": ";
-}
-
-}  // namespace
-
-void validate(const DrawList& list) {
-  if (list.width < 1 || list.height < 1 || list.width > kMaxSize || list.height > kMaxSize)
-    throw Error("draw list: size " + std::to_string(list.width) + "x" +
-                std::to_string(list.height) + " is outside [1, " + std::to_string(kMaxSize) +
-                "] in either direction");
-  for (std::size_t i = 0; i < list.vertices.size(); ++i) {
-    const glm::vec4& c = list.vertices[i].clip;
-    if (!std::isfinite(c.x) || !std::isfinite(c.y) || !std::isfinite(c.z) || !std::isfinite(c.w))
-      throw Error("draw list: vertex " + std::to_string(i) + " has a non-finite clip coordinate");
-  }
-  for (std::uint32_t idx : list.indices)
-    if (idx >= list.vertices.size())
-      throw Error("draw list: index " + std::to_string(idx) + " is out of range (" +
-                  std::to_string(list.vertices.size()) + " vertices)");
-  for (std::size_t b = 0; b < list.batches.size(); ++b) {
-    const DrawBatch& batch = list.batches[b];
-    if (batch.index_count % 3 != 0)
-      throw Error(batch_where(b) + "index count " + std::to_string(batch.index_count) +
-                  " is not a multiple of 3");
-    if (std::uint64_t(batch.first_index) + batch.index_count > list.indices.size())
-      throw Error(batch_where(b) + "indices [" + std::to_string(batch.first_index) + ", +" +
-                  std::to_string(batch.index_count) + ") run past the index list");
-    if (batch.material < 0 || std::size_t(batch.material) >= list.materials.size())
-      throw Error(batch_where(b) + "material " + std::to_string(batch.material) +
-                  " is out of range");
-    const int tex = list.materials[batch.material].texture;
-    if (tex >= 0) {
-      if (list.textures == nullptr || std::size_t(tex) >= list.textures->size())
-        throw Error(batch_where(b) + "texture " + std::to_string(tex) + " is not in the draw list");
-      const Image<std::uint8_t>& img = (*list.textures)[tex];
-      if (img.channels != 3 || img.width < 1 || img.height < 1 ||
-          img.pixels.size() != std::size_t(img.width) * img.height * 3)
-        throw Error(batch_where(b) + "texture " + std::to_string(tex) +
-                    " is not a non-empty 3-channel image");
-    }
-  }
-}
-
 void process_vertices(const DrawList& list, std::size_t begin, std::size_t end,
                       std::vector<ClipVertex>& out) {
   // Viewport of glViewport(0, 0, W, H) with glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE) and

@@ -8,4 +8,4 @@ synmov_test(lib_test
   DEPS synmov::lib nlohmann_json::nlohmann_json
   LABELS lib)
 # floor_plan_test.cpp checks the private triangulation and wall layout directly.
-target_include_directories(lib_test PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
+target_include_directories(lib_test PRIVATE ${PROJECT_SOURCE_DIR}/lib/scene/src)

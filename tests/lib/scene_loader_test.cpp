@@ -313,7 +313,7 @@ TEST_SUITE("lib") {
     CHECK_REJECTED(with("/cameras/0/K/0", 0), "/cameras/0/K/0", "fx must be > 0");
     CHECK_REJECTED(with("/cameras/0/K/1", -1), "/cameras/0/K/1", "fy must be > 0");
     CHECK_REJECTED(with("/cameras/0/width", 0), "/cameras/0/width", "must be >= 1");
-    CHECK_REJECTED(with("/cameras/0/height", 20000), "/cameras/0/height", "must be <= 16384");
+    CHECK_REJECTED(with("/cameras/0/height", 8193), "/cameras/0/height", "must be <= 8192");
     CHECK_REJECTED(with("/cameras/0/R/0", json::array({1, 0.1, 0})), "/cameras/0/R",
                    "not orthonormal");
     CHECK_REJECTED(with("/cameras/0/R/0", json::array({-1, 0, 0})), "/cameras/0/R", "reflection");

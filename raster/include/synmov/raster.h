@@ -34,11 +34,11 @@ struct SoftwareRasterConfig {
 };
 
 /// The software renderer. render() throws Error when the draw list is invalid: size not in
-/// [1, 8192] x [1, 8192], a non-finite clip coordinate, an index out of range, an index count
-/// that is not a multiple of 3, a material or texture index out of range, more than 268
-/// million triangles; or when RenderOptions::threads < 1. It never returns partial buffers.
-/// One render at a time per renderer object (calls are serialised); separate objects may
-/// render concurrently.
+/// [1, kMaxImageSide] x [1, kMaxImageSide] (validate_draw_list), a non-finite clip coordinate, an
+/// index out of range, an index count that is not a multiple of 3, a material or texture index out
+/// of range, more than 268 million triangles; or when RenderOptions::threads < 1. It never returns
+/// partial buffers. One render at a time per renderer object (calls are serialised); separate
+/// objects may render concurrently.
 std::unique_ptr<Renderer> make_software_renderer();
 std::unique_ptr<Renderer> make_software_renderer(const SoftwareRasterConfig& config);
 

@@ -1,6 +1,6 @@
 #include <algorithm>
 
-#include "synmov/lib.h"
+#include "synmov/render.h"
 
 namespace synmov {
 

@@ -1,7 +1,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "synmov/lib.h"
+#include "synmov/base.h"
 
 namespace synmov {
 

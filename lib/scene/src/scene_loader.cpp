@@ -352,9 +352,9 @@ void parse_camera(const Reader& rd, const json& j, const std::string& path, Came
                     "look_at", "hfov_deg"});
   cam.id = rd.id(rd.required(j, path, "id"), child(path, "id"));
   if (const json* w = rd.optional(j, "width"))
-    cam.width = int(rd.integer(*w, child(path, "width"), 1, kMaxImageSide));
+    cam.width = int(rd.integer(*w, child(path, "width"), 1, ::synmov::kMaxImageSide));
   if (const json* h = rd.optional(j, "height"))
-    cam.height = int(rd.integer(*h, child(path, "height"), 1, kMaxImageSide));
+    cam.height = int(rd.integer(*h, child(path, "height"), 1, ::synmov::kMaxImageSide));
   cam.near = rd.number_or(j, path, "near", cam.near, 0.0, 100.0, true);
   if (const json* d = rd.optional(j, "distortion")) {
     const std::string dp = child(path, "distortion");

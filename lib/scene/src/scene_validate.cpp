@@ -477,9 +477,10 @@ class Validator {
       const Camera& c = s_.cameras[i];
       const std::string path = "/cameras/" + std::to_string(i);
       if (c.width <= 0 || c.width > kMaxImageSide)
-        fail(path + "/width", "width must be in [1, 16384] pixels");
+        fail(path + "/width", "width must be in [1, " + std::to_string(kMaxImageSide) + "] pixels");
       if (c.height <= 0 || c.height > kMaxImageSide)
-        fail(path + "/height", "height must be in [1, 16384] pixels");
+        fail(path + "/height",
+             "height must be in [1, " + std::to_string(kMaxImageSide) + "] pixels");
       if (!(c.fx > 0.0 && c.fx <= 1e7)) fail(path + "/K/0", "fx must be > 0");
       if (!(c.fy > 0.0 && c.fy <= 1e7)) fail(path + "/K/1", "fy must be > 0");
       if (!std::isfinite(c.cx)) fail(path + "/K/2", "cx is not finite");

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <system_error>
 
-#include "synmov/lib.h"
+#include "synmov/render.h"
 
 namespace synmov {
 

@@ -12,7 +12,7 @@
 #include <thread>
 #include <tuple>
 
-#include "synmov/lib.h"
+#include "synmov/render.h"
 
 namespace synmov {
 

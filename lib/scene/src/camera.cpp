@@ -1,6 +1,6 @@
 #include <cmath>
 
-#include "synmov/lib.h"
+#include "synmov/scene.h"
 
 namespace synmov {
 

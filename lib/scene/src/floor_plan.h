@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "synmov/lib.h"
+#include "synmov/scene.h"
 
 namespace synmov::plan {
 

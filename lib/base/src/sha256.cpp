@@ -4,7 +4,7 @@
 
 #include <cstdio>
 
-#include "synmov/lib.h"
+#include "synmov/base.h"
 
 namespace synmov {
 

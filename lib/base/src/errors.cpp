@@ -1,6 +1,6 @@
 #include <sstream>
 
-#include "synmov/lib.h"
+#include "synmov/base.h"
 
 namespace synmov {
 

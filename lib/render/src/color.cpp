@@ -2,7 +2,7 @@
 #include <cstring>
 #include <limits>
 
-#include "synmov/lib.h"
+#include "synmov/render.h"
 
 namespace synmov {
 

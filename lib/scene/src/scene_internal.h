@@ -7,7 +7,7 @@
 #include <string_view>
 #include <vector>
 
-#include "synmov/lib.h"
+#include "synmov/scene.h"
 
 namespace synmov::scene_detail {
 
@@ -22,7 +22,6 @@ inline constexpr std::size_t kMaxLabels = 64;               ///< labels per exhi
 inline constexpr std::size_t kMaxIdLength = 64;             ///< characters of an id or label
 inline constexpr std::size_t kMaxNameLength = 256;          ///< characters of the scene name
 inline constexpr double kMaxCoordinate = 1.0e4;             ///< |x|, |y|, |z| in metres
-inline constexpr int kMaxImageSide = 16384;                 ///< camera width/height, pixels
 inline constexpr double kMaxIntensity = 1.0e6;              ///< light / ambient RGB, linear units
 
 // Tolerances.

@@ -1,0 +1,32 @@
+// synmov render: image and file output (atomic), image input, colour-coded ids.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string_view>
+#include "synmov/base/image.h"
+
+namespace synmov {
+// Image and file output. Every writer writes to "<path>.tmp-<pid>" in the same folder and renames
+// it over `path` only when complete, so a failure never leaves a half-written file. Errors
+// throw Error naming the file.
+
+/// 8-bit PNG with 1, 3 or 4 channels.
+void write_png(const std::filesystem::path& path, const Image<std::uint8_t>& img);
+/// 16-bit single-channel PNG (instance and object ids).
+void write_png16(const std::filesystem::path& path, const Image<std::uint16_t>& img);
+/// OpenEXR, float32, 1 channel named "Z" (depth) or 3 channels "R,G,B".
+void write_exr(const std::filesystem::path& path, const Image<float>& img);
+/// Reads an image as 8-bit / 16-bit / float (any format OpenImageIO reads). Throws Error.
+Image<std::uint8_t> read_image8(const std::filesystem::path& path);
+Image<std::uint16_t> read_image16(const std::filesystem::path& path);
+Image<float> read_imagef(const std::filesystem::path& path);
+/// Writes bytes atomically (temporary then rename).
+void write_file_atomic(const std::filesystem::path& path, std::string_view bytes);
+/// A distinct, stable colour for an id (0 = black), for colour-coded id images.
+std::array<std::uint8_t, 3> id_colour(std::uint32_t id);
+/// Colour-codes an id image for people to look at.
+Image<std::uint8_t> colourise_ids(const Image<std::uint16_t>& ids);
+
+}  // namespace synmov
