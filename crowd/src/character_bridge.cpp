@@ -1,6 +1,6 @@
 // Characters from characters/ (see character_bridge.h).
 #include "character_bridge.h"
-#include "detmath.h"
+#include "synmov/base/detmath.h"
 
 #include <cmath>
 

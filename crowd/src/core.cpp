@@ -9,7 +9,7 @@
 #include <limits>
 #include <numbers>
 
-#include "detmath.h"
+#include "synmov/base/detmath.h"
 #include "geometry2d.h"
 #include "synmov/crowd.h"
 #include "thread_pool.h"

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <limits>
 
-#include "detmath.h"
+#include "synmov/base/detmath.h"
 #include "geometry2d.h"
 #include "synmov/crowd.h"
 

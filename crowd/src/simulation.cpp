@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "character_bridge.h"
-#include "detmath.h"
+#include "synmov/base/detmath.h"
 #include "geometry2d.h"
 #include "leader_source.h"
 #include "synmov/crowd.h"

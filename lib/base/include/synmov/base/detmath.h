@@ -1,8 +1,8 @@
-// Private: exp, sin, cos and atan2 written out in plain double arithmetic (IEEE add, multiply,
-// divide only; no FMA: -ffp-contract=off), so the crowd gives the same bits on every x86-64
-// CPU. glibc picks FMA or non-FMA code paths for these functions at run time by CPU, and the
-// two may round differently in the last bit. Accuracy: a few ulp, far below what the dynamics
-// can tell apart.
+// synmov base: exp, sin, cos and atan2 written out in plain double arithmetic (IEEE add, multiply,
+// divide only; no FMA: -ffp-contract=off), so every output computed with them is the same bits on
+// every x86-64 CPU. glibc picks FMA or non-FMA code paths for these functions at run time by CPU,
+// and the two may round differently in the last bit. Accuracy: a few ulp, far below what the
+// dynamics can tell apart.
 #pragma once
 
 #include <bit>
@@ -10,7 +10,7 @@
 #include <cstdint>
 #include <limits>
 
-namespace synmov::crowd::det {
+namespace synmov::det {
 
 /// The integer nearest to y (ties to even), for |y| < 2^51: adding and removing 1.5 * 2^52
 /// rounds in the FPU's default mode with plain arithmetic (no libm call: floor is a call on
@@ -149,4 +149,4 @@ inline double atan2(double y, double x) {
   return y < 0 ? -a : a;
 }
 
-}  // namespace synmov::crowd::det
+}  // namespace synmov::det
