@@ -10,7 +10,7 @@
 #include <numbers>
 
 #include "synmov/base/detmath.h"
-#include "geometry2d.h"
+#include "synmov/base/geometry2d.h"
 #include "synmov/crowd.h"
 #include "thread_pool.h"
 

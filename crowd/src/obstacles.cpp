@@ -3,8 +3,7 @@
 #include <cmath>
 #include <limits>
 
-#include "synmov/base/detmath.h"
-#include "geometry2d.h"
+#include "synmov/base/geometry2d.h"
 #include "synmov/crowd.h"
 
 namespace synmov::crowd {
@@ -24,8 +23,9 @@ constexpr double kClearanceMargin = 1e-9;
 constexpr double kTouchTolerance = 1e-6;
 // Contact normals agreeing this well are one contact direction, 1.
 constexpr double kSameNormalCos = 0.999;
-// Where two door intervals on an edge overlap or touch an edge end, metres.
-constexpr double kOnWallTolerance = 1e-6;
+// Wall pieces between door openings at most this long are dropped (a sliver between two
+// openings or an opening and an edge end), metres.
+constexpr double kMinWallPiece = 1e-6;
 
 }  // namespace
 
@@ -34,12 +34,7 @@ void ObstacleMap::add_polygon(std::vector<glm::dvec2> poly, std::string name) {
   for (const auto& p : poly)
     if (!std::isfinite(p.x) || !std::isfinite(p.y))
       throw Error("crowd: obstacle '" + name + "' has a non-finite vertex");
-  double area = 0;
-  for (std::size_t i = 0; i < poly.size(); ++i) {
-    const auto& a = poly[i];
-    const auto& b = poly[(i + 1) % poly.size()];
-    area += a.x * b.y - b.x * a.y;
-  }
+  const double area = geo::signed_area(poly);
   if (!(std::abs(area) > 0)) throw Error("crowd: obstacle '" + name + "' has zero area");
   if (area < 0) std::reverse(poly.begin(), poly.end());
   for (std::size_t i = 0; i < poly.size(); ++i) {
@@ -70,29 +65,30 @@ void ObstacleMap::add_wall(glm::dvec2 a, glm::dvec2 b, double thickness, std::st
 ObstacleMap ObstacleMap::from_scene(const Scene& scene) {
   ObstacleMap m;
   const double t = scene.plan.wall_thickness;
+  const PlanLayout layout = plan_layout(scene);
+  // Each room edge, shared ones once per room, is cut by the door openings the layout puts on
+  // it; every piece left is a wall rectangle, lengthened by t/2 where it ends at a vertex.
+  std::vector<std::vector<std::vector<std::pair<double, double>>>> cuts(scene.plan.rooms.size());
+  for (std::size_t r = 0; r < scene.plan.rooms.size(); ++r)
+    cuts[r].resize(scene.plan.rooms[r].polygon.size());
+  for (const DoorOpening& door : layout.doors)
+    for (const EdgeCut& c : door.edges)
+      cuts[std::size_t(c.room)][c.edge].push_back({c.s - 0.5 * door.width, c.s + 0.5 * door.width});
   for (std::size_t r = 0; r < scene.plan.rooms.size(); ++r) {
     const Room& room = scene.plan.rooms[r];
     const std::size_t n = room.polygon.size();
     for (std::size_t e = 0; e < n; ++e) {
       const glm::dvec2 a = room.polygon[e], b = room.polygon[(e + 1) % n];
-      const glm::dvec2 d = b - a;
-      const double len = std::sqrt(d.x * d.x + d.y * d.y);
+      const double len = geo::length(b - a);
       if (!(len > 0)) continue;
-      const glm::dvec2 u = d / len;
+      const glm::dvec2 u = (b - a) / len;
       // Door intervals along this edge, [s0, s1] in metres from a.
-      std::vector<std::pair<double, double>> cuts;
-      for (const Door& door : scene.plan.doors) {
-        const glm::dvec2 q = door.at - a;
-        const double s = q.x * u.x + q.y * u.y;
-        const double off = std::abs(q.x * u.y - q.y * u.x);
-        if (off <= 0.5 * t && s >= -kOnWallTolerance && s <= len + kOnWallTolerance)
-          cuts.push_back({s - 0.5 * door.width, s + 0.5 * door.width});
-      }
-      std::sort(cuts.begin(), cuts.end());
+      std::vector<std::pair<double, double>>& edge_cuts = cuts[r][e];
+      std::sort(edge_cuts.begin(), edge_cuts.end());
       double s = 0;
       int piece = 0;
       auto emit = [&](double s0, double s1, bool ext0, bool ext1) {
-        if (s1 - s0 <= kOnWallTolerance && !(ext0 || ext1)) return;
+        if (s1 - s0 <= kMinWallPiece && !(ext0 || ext1)) return;
         glm::dvec2 p0 = a + u * s0, p1 = a + u * s1;
         if (ext0) p0 -= u * (0.5 * t);
         if (ext1) p1 += u * (0.5 * t);
@@ -101,7 +97,7 @@ ObstacleMap ObstacleMap::from_scene(const Scene& scene) {
             "wall " + room.id + " edge " + std::to_string(e) + " piece " + std::to_string(piece++),
             false);
       };
-      for (const auto& c : cuts) {
+      for (const auto& c : edge_cuts) {
         const double c0 = std::max(c.first, 0.0), c1 = std::min(c.second, len);
         if (c0 > s) emit(s, c0, s == 0, false);
         s = std::max(s, c1);
@@ -109,14 +105,8 @@ ObstacleMap ObstacleMap::from_scene(const Scene& scene) {
       if (s < len) emit(s, len, s == 0, true);
     }
   }
-  for (const Exhibit& ex : scene.exhibits) {
-    if (ex.kind != ExhibitKind::Pedestal) continue;
-    const double c = det::cos(ex.yaw), sn = det::sin(ex.yaw);
-    const glm::dvec2 ux(c, sn), uy(-sn, c);
-    const glm::dvec2 hx = ux * (0.5 * ex.size.x), hy = uy * (0.5 * ex.size.y);
-    m.add_polygon({ex.at - hx - hy, ex.at + hx - hy, ex.at + hx + hy, ex.at - hx + hy},
-                  "pedestal " + ex.id);
-  }
+  for (const PedestalFootprint& f : layout.pedestals)
+    m.add_polygon(f.corners, "pedestal " + scene.exhibits[std::size_t(f.exhibit)].id);
   m.finalize();
   return m;
 }

@@ -2,7 +2,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "geometry2d.h"
+#include "synmov/base/geometry2d.h"
 #include "synmov/crowd.h"
 
 namespace synmov::crowd {

@@ -4,9 +4,9 @@
 #include <cmath>
 
 #include "character_bridge.h"
-#include "synmov/base/detmath.h"
-#include "geometry2d.h"
 #include "leader_source.h"
+#include "synmov/base/detmath.h"
+#include "synmov/base/geometry2d.h"
 #include "synmov/crowd.h"
 
 namespace synmov::crowd {

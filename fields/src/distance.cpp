@@ -304,9 +304,9 @@ struct FieldBuilder {
     if (!corner_obstacles.empty())
       for (std::size_t q = 0; q < g.corners().size(); ++q) {
         const glm::dvec2 v = g.corners()[q].at - o;
-        const double t = dot2(v, d);
+        const double t = geo::dot(v, d);
         // (t beyond the nudge: the corner a fan starts from does not hide its own rays)
-        if (t > 10 * kNudge && std::abs(cross(d, v)) <= kHitCells * h + kGeomEps)
+        if (t > 10 * kNudge && std::abs(geo::cross(d, v)) <= kHitCells * h + kGeomEps)
           grazed.push_back({t, int(q)});
       }
     traverse(g, o, d, far, [&](int i, int j, double t0, double t1) {
@@ -317,7 +317,7 @@ struct FieldBuilder {
         if (t0 < graze) {
           const glm::dvec2 c = g.cell_centre(i, j);
           for (int q : owners)
-            if (in_convex(obs[q].raster, c, kGeomEps)) {
+            if (geo::inside_convex_grown(c, obs[q].raster, kGeomEps)) {
               return true;
             }
         }
@@ -331,14 +331,14 @@ struct FieldBuilder {
       // a cell beside an obstacle corner does not see that cell's centre, and an underestimate
       // there would spread along a diagonal in the repair pass.
       const glm::dvec2 c = g.cell_centre(i, j);
-      const double off = cross(d, c - o);
+      const double off = geo::cross(d, c - o);
       if (std::abs(off) > kHitCells * h) return true;
       if (!grazed.empty()) {
-        const double tc = dot2(c - o, d);
+        const double tc = geo::dot(c - o, d);
         for (const auto& [tq, q] : grazed) {
           if (tq >= tc) continue;
           for (int ob : corner_obstacles[q])
-            if (segment_hits_convex(obs[ob].shape, o, c, kGeomEps)) return true;
+            if (geo::segment_hits_convex(obs[ob].shape, o, c, kGeomEps)) return true;
         }
       }
       const double v = value(c);
@@ -361,8 +361,9 @@ struct FieldBuilder {
     const auto& obs = g.obstacles();
     for (std::size_t q = 0; q < obs.size(); ++q) {
       bool touch = false;
-      for (const glm::dvec2 v : poly) touch = touch || in_convex(obs[q].shape, v, kGeomEps);
-      if (!touch && poly.size() >= 3) touch = convex_overlap(obs[q].shape, poly, -kGeomEps);
+      for (const glm::dvec2 v : poly)
+        touch = touch || geo::inside_convex_grown(v, obs[q].shape, kGeomEps);
+      if (!touch && poly.size() >= 3) touch = geo::convex_overlap(obs[q].shape, poly, -kGeomEps);
       if (touch) out.push_back(int(q));
     }
     return out;
@@ -408,7 +409,7 @@ struct FieldBuilder {
     for (std::size_t k = 0; k < n; ++k) {
       if (!src.emits[k]) continue;
       const glm::dvec2 a = src.shape[k], b = src.shape[(k + 1) % n];
-      const double l = len(b - a);
+      const double l = geo::length(b - a);
       if (l <= 0) continue;
       const glm::dvec2 out((b - a).y / l, -(b - a).x / l);
       const int m = int(std::ceil(l / spacing)) + 1;
@@ -446,7 +447,7 @@ struct FieldBuilder {
                      const Corner& cb, const std::vector<int>& ob) const {
     if (ca && !leaves_free(*ca, b - a)) return false;
     if (!leaves_free(cb, a - b)) return false;
-    const double L = len(b - a);
+    const double L = geo::length(b - a);
     if (L <= 0) return true;
     const auto c0 = g.cell_at(a), c1 = g.cell_at(b);
     if (!c0 || !c1) return false;
@@ -454,7 +455,7 @@ struct FieldBuilder {
     const auto& obs = g.obstacles();
     auto owned = [&](const std::vector<int>& owners, glm::dvec2 p) {
       for (int o : owners)
-        if (in_convex(obs[o].raster, p, kGeomEps)) return true;
+        if (geo::inside_convex_grown(p, obs[o].raster, kGeomEps)) return true;
       return false;
     };
     bool clear = true, reached = false;
@@ -484,7 +485,8 @@ struct FieldBuilder {
       bool on_source = false;
       const std::size_t n = src.shape.size();
       for (std::size_t k = 0; k < n; ++k)
-        if (segment_distance(c.at, src.shape[k], src.shape[(k + 1) % n]) < 1e-7) on_source = true;
+        if (geo::point_segment_distance(c.at, src.shape[k], src.shape[(k + 1) % n]) < 1e-7)
+          on_source = true;
       if (!on_source && g.cell_at(c.at)) em.push_back(&c);
     }
     const std::size_t V = em.size();
@@ -515,7 +517,7 @@ struct FieldBuilder {
       order.push_back(best);
       for (std::size_t k = 0; k < V; ++k) {
         if (done[k]) continue;
-        const double v = d[best] + len(em[k]->at - em[best]->at);
+        const double v = d[best] + geo::length(em[k]->at - em[best]->at);
         if (v < d[k] - kImprove &&
             emitter_sight(em[best]->at, em[best], &owners[best], em[k]->at, *em[k], owners[k])) {
           d[k] = v;
@@ -529,7 +531,7 @@ struct FieldBuilder {
       const Corner& c = *em[k];
       egen[k] = std::min(kMaxGeneration, parent[k] < 0 ? 1 : egen[parent[k]] + 1);
       const glm::dvec2 u = c.at - from[k];
-      if (len(u) < kGeomEps) continue;
+      if (geo::length(u) < kGeomEps) continue;
       const double tu = wrap_angle(std::atan2(u.y, u.x));
       const double b0 = wrap_angle(c.blocked_from), width = c.blocked_to - c.blocked_from;
       double a0, a1;
@@ -548,7 +550,7 @@ struct FieldBuilder {
       const double base = d[k];
       const glm::dvec2 o = c.at;
       fan(o, a0, a1, egen[k], W, gen, owners[k],
-          [base, o](glm::dvec2 x) { return base + len(x - o); });
+          [base, o](glm::dvec2 x) { return base + geo::length(x - o); });
     }
     // Repair: 8-neighbour relaxation from every cell that can lower a neighbour (fills cells no
     // ray crossed and removes ray-sampling noise; "every pixel acts as a new source").
@@ -761,7 +763,7 @@ glm::dvec2 descend(const DistanceField& field, glm::dvec2 p, double length) {
     const double d0 = field.distance_at(p);
     if (!std::isfinite(d0)) return p;
     const glm::dvec2 grad = field.gradient_at(p);
-    const double gl = len(grad);
+    const double gl = geo::length(grad);
     bool moved = false;
     if (gl > 1e-9) {
       const glm::dvec2 dirn = -grad / gl;
@@ -808,7 +810,7 @@ glm::dvec2 descend(const DistanceField& field, glm::dvec2 p, double length) {
       }
       glm::dvec2 target = bi >= 0 ? g.cell_centre(bi, bj) : g.cell_centre(c->x, c->y);
       const glm::dvec2 to = target - p;
-      const double tl = len(to);
+      const double tl = geo::length(to);
       if (tl < 1e-12) return p;  // at the local minimum (the source)
       const glm::dvec2 q = tl <= s ? target : p + to * (s / tl);
       if (!step_ok(p, q)) return p;

@@ -39,7 +39,7 @@ ExactReference::ExactReference(const FloorGrid& grid, const FieldSource& source)
   for (const Corner& c : grid.corners()) {
     bool on_source = false;
     for (std::size_t k = 0; k < n; ++k)
-      if (segment_distance(c.at, source.shape[k], source.shape[(k + 1) % n]) < 1e-7)
+      if (geo::point_segment_distance(c.at, source.shape[k], source.shape[(k + 1) % n]) < 1e-7)
         on_source = true;
     if (!on_source) vertices_.push_back(c.at);
   }
@@ -55,7 +55,7 @@ ExactReference::ExactReference(const FloorGrid& grid, const FieldSource& source)
     done[best] = true;
     for (std::size_t k = 0; k < V; ++k) {
       if (done[k]) continue;
-      const double v = dist_[best] + len(vertices_[k] - vertices_[best]);
+      const double v = dist_[best] + geo::length(vertices_[k] - vertices_[best]);
       if (v < dist_[k] && clear(vertices_[best], vertices_[k])) dist_[k] = v;
     }
   }
@@ -63,14 +63,14 @@ ExactReference::ExactReference(const FloorGrid& grid, const FieldSource& source)
 
 bool ExactReference::clear(glm::dvec2 a, glm::dvec2 b) const {
   for (const auto& s : door_segments_)
-    if (segments_cross(a, b, s[0], s[1])) return false;
+    if (geo::segments_cross(a, b, s[0], s[1])) return false;
   const double x0 = std::min(a.x, b.x), x1 = std::max(a.x, b.x);
   const double y0 = std::min(a.y, b.y), y1 = std::max(a.y, b.y);
   const auto& obs = grid_->obstacles();
   for (std::size_t k = 0; k < obs.size(); ++k) {
     const auto& bb = boxes_[k];
     if (bb[0] > x1 || bb[2] < x0 || bb[1] > y1 || bb[3] < y0) continue;
-    if (segment_hits_convex(obs[k].shape, a, b, kTouchEps)) return false;
+    if (geo::segment_hits_convex(obs[k].shape, a, b, kTouchEps)) return false;
   }
   return true;
 }
@@ -78,18 +78,18 @@ bool ExactReference::clear(glm::dvec2 a, glm::dvec2 b) const {
 double ExactReference::direct(glm::dvec2 p) const {
   const Polygon& s = source_.shape;
   const std::size_t n = s.size();
-  if (in_convex(s, p, 0.0)) return 0.0;
+  if (geo::inside_convex_grown(p, s, 0.0)) return 0.0;
   double best = kInf;
   for (std::size_t k = 0; k < n; ++k) {
     if (!source_.emits[k]) continue;
     const glm::dvec2 a = s[k], b = s[(k + 1) % n];
     const glm::dvec2 e = b - a;
-    const double l = len(e);
+    const double l = geo::length(e);
     if (l <= 0) continue;
     const glm::dvec2 out(e.y / l, -e.x / l);
-    if (dot2(p - a, out) < -kGeomEps) continue;
+    if (geo::dot(p - a, out) < -kGeomEps) continue;
     double t = 0;
-    const double d = segment_distance(p, a, b, &t);
+    const double d = geo::point_segment_distance(p, a, b, &t);
     if (d < best && clear(p, a + t * e)) best = d;
   }
   return best;
@@ -102,7 +102,7 @@ double ExactReference::distance(glm::dvec2 p) const {
   std::vector<std::pair<double, std::size_t>> cand;
   cand.reserve(V);
   for (std::size_t k = 0; k < V; ++k)
-    if (std::isfinite(dist_[k])) cand.push_back({dist_[k] + len(p - vertices_[k]), k});
+    if (std::isfinite(dist_[k])) cand.push_back({dist_[k] + geo::length(p - vertices_[k]), k});
   std::sort(cand.begin(), cand.end());
   for (const auto& [v, k] : cand) {
     if (v >= best) break;

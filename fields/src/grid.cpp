@@ -56,10 +56,10 @@ PaintingWall find_painting_wall(const FloorPlan& plan, const Exhibit& exhibit) {
     const std::size_t n = room.polygon.size();
     for (std::size_t k = 0; k < n; ++k) {
       const glm::dvec2 a = room.polygon[k], b = room.polygon[(k + 1) % n];
-      const double l = len(b - a);
+      const double l = geo::length(b - a);
       if (l <= 0) continue;
       double t = 0;
-      const double d = segment_distance(exhibit.at, a, b, &t);
+      const double d = geo::point_segment_distance(exhibit.at, a, b, &t);
       if (d < best.offset) {
         best.offset = d;
         best.u = (b - a) / l;
@@ -101,20 +101,21 @@ FloorGrid::FloorGrid(const FloorPlan& plan, std::span<const Exhibit> exhibits,
   h_ = options.cell_size;
   radius_ = options.agent_radius;
   const double T = plan.wall_thickness, r = radius_;
+  // A plan that passed validation (every loaded scene) has rooms of 3 or more finite
+  // vertices, a positive wall thickness and doors on walls. Plans built in code (tests,
+  // benchmarks) reach here unvalidated, so what would crash or rasterize garbage below is still
+  // refused: a non-finite vertex fails the cell cap test (its product is then not a number), a
+  // non-finite door is on no room edge.
   if (!std::isfinite(T) || T <= 0)
-    throw SceneError(src, "/plan/wall_thickness", "wall thickness must be > 0 metres");
-  if (plan.rooms.empty()) throw SceneError(src, "/plan/rooms", "the floor plan has no rooms");
-
+    throw SceneError(src, "/floor_plan/wall_thickness", "wall thickness must be > 0 metres");
+  if (plan.rooms.empty()) throw SceneError(src, "/floor_plan/rooms", "the floor plan has no rooms");
   glm::dvec2 lo(kInf), hi(-kInf);
   for (std::size_t k = 0; k < plan.rooms.size(); ++k) {
     const Room& room = plan.rooms[k];
     if (room.polygon.size() < 3)
-      throw SceneError(src, "/plan/rooms/" + std::to_string(k) + "/polygon",
+      throw SceneError(src, "/floor_plan/rooms/" + std::to_string(k) + "/polygon",
                        "room '" + room.id + "' needs at least 3 vertices");
     for (auto p : room.polygon) {
-      if (!finite2(p))
-        throw SceneError(src, "/plan/rooms/" + std::to_string(k) + "/polygon",
-                         "room '" + room.id + "' has a non-finite vertex");
       lo = glm::min(lo, p);
       hi = glm::max(hi, p);
     }
@@ -131,7 +132,8 @@ FloorGrid::FloorGrid(const FloorPlan& plan, std::span<const Exhibit> exhibits,
   ny_ = int(fy);
   origin_ = lo;
 
-  // Doors: find every room edge that holds each door.
+  // Doors: the room edges each one cuts come from the plan layout.
+  const PlanLayout layout = plan_layout(plan, exhibits_);
   struct EdgeGap {
     std::size_t room, edge;
     double s0, s1;
@@ -139,12 +141,13 @@ FloorGrid::FloorGrid(const FloorPlan& plan, std::span<const Exhibit> exhibits,
   std::vector<EdgeGap> gaps;
   for (std::size_t d = 0; d < plan.doors.size(); ++d) {
     const Door& door = plan.doors[d];
-    const std::string path = "/plan/doors/" + std::to_string(d);
-    if (!finite2(door.at))
-      throw SceneError(src, path + "/at", "door '" + door.id + "' is not finite");
-    if (!std::isfinite(door.width) || door.width <= 0)
-      throw SceneError(src, path + "/width", "door '" + door.id + "' width must be > 0 metres");
-    if (door.width / 2 - r <= 0)
+    const DoorOpening& opening = layout.doors[d];
+    const std::string path = "/floor_plan/doors/" + std::to_string(d);
+    if (opening.edges.empty())
+      throw SceneError(src, path + "/at",
+                       "door '" + door.id + "' at " + fmt(door.at) + " is not on any room edge");
+    // The agent radius is this module's business: validation cannot know it.
+    if (!(door.width / 2 - r > 0))
       throw SceneError(src, path + "/width",
                        "door '" + door.id + "' (" + fmt(door.width) +
                            " m) is not wider than twice the agent radius (" + fmt(r) + " m)");
@@ -153,29 +156,12 @@ FloorGrid::FloorGrid(const FloorPlan& plan, std::span<const Exhibit> exhibits,
     gap.centre = door.at;
     gap.half_width = door.width / 2 - r;
     gap.half_depth = T / 2 + r;
-    std::vector<std::size_t> rooms;
-    for (std::size_t k = 0; k < plan.rooms.size(); ++k) {
-      const Polygon& poly = plan.rooms[k].polygon;
-      for (std::size_t e = 0; e < poly.size(); ++e) {
-        const glm::dvec2 a = poly[e], b = poly[(e + 1) % poly.size()];
-        const double l = len(b - a);
-        if (l <= 0) continue;
-        const glm::dvec2 u = (b - a) / l;
-        const double t = dot2(door.at - a, u), off = std::abs(cross(u, door.at - a));
-        if (off > kOnWallEps || t < -kOnWallEps || t > l + kOnWallEps) continue;
-        gaps.push_back({k, e, t - door.width / 2, t + door.width / 2});
-        if (rooms.empty()) {
-          gap.along = u;
-          gap.inward = glm::dvec2(-u.y, u.x);
-          gap.room = plan.rooms[k].id;
-        }
-        if (std::find(rooms.begin(), rooms.end(), k) == rooms.end()) rooms.push_back(k);
-      }
-    }
-    if (rooms.empty())
-      throw SceneError(src, path + "/at",
-                       "door '" + door.id + "' at " + fmt(door.at) + " is not on any room edge");
-    gap.exterior = rooms.size() == 1;
+    gap.along = opening.u;
+    gap.inward = opening.inward;
+    gap.room = plan.rooms[opening.rooms[0]].id;
+    gap.exterior = opening.exterior;
+    for (const EdgeCut& c : opening.edges)
+      gaps.push_back({std::size_t(c.room), c.edge, c.s - door.width / 2, c.s + door.width / 2});
     doors_.push_back(gap);
   }
 
@@ -186,12 +172,12 @@ FloorGrid::FloorGrid(const FloorPlan& plan, std::span<const Exhibit> exhibits,
     const Polygon& poly = plan.rooms[k].polygon;
     for (std::size_t e = 0; e < poly.size(); ++e) {
       const glm::dvec2 a = poly[e], b = poly[(e + 1) % poly.size()];
-      const double l = len(b - a);
+      const double l = geo::length(b - a);
       if (l <= 0) continue;
       bool seen = false;
       for (const auto& de : done_edges)
-        if ((len(de[0] - a) < kGeomEps && len(de[1] - b) < kGeomEps) ||
-            (len(de[0] - b) < kGeomEps && len(de[1] - a) < kGeomEps))
+        if ((geo::length(de[0] - a) < kGeomEps && geo::length(de[1] - b) < kGeomEps) ||
+            (geo::length(de[0] - b) < kGeomEps && geo::length(de[1] - a) < kGeomEps))
           seen = true;
       if (seen) continue;
       done_edges.push_back({a, b});
@@ -223,17 +209,18 @@ FloorGrid::FloorGrid(const FloorPlan& plan, std::span<const Exhibit> exhibits,
         o.kind = ObstacleKind::Wall;
         o.owner = plan.rooms[k].id;
         const double g0 = p.v0 ? T / 2 + r : r, g1 = p.v1 ? T / 2 + r : r;
-        o.shape = make_box(a, u, p.s0 - g0, p.s1 + g1, -(T / 2 + r), T / 2 + r);
+        o.shape = geo::box(a, u, p.s0 - g0, p.s1 + g1, -(T / 2 + r), T / 2 + r);
         const double q0 = p.v0 ? tr : r, q1 = p.v1 ? tr : r;
-        o.raster = make_box(a, u, p.s0 - q0, p.s1 + q1, -tr, tr);
+        o.raster = geo::box(a, u, p.s0 - q0, p.s1 + q1, -tr, tr);
         obstacles_.push_back(std::move(o));
         bare_walls.push_back(
-            make_box(a, u, p.s0 - (p.v0 ? T / 2 : 0), p.s1 + (p.v1 ? T / 2 : 0), -T / 2, T / 2));
+            geo::box(a, u, p.s0 - (p.v0 ? T / 2 : 0), p.s1 + (p.v1 ? T / 2 : 0), -T / 2, T / 2));
       }
     }
   }
 
   // Exhibits: pedestals are obstacles; paintings must hang on a wall of their room.
+  std::size_t next_pedestal = 0;  // layout.pedestals is in exhibit order
   for (std::size_t k = 0; k < exhibits_.size(); ++k) {
     const Exhibit& ex = exhibits_[k];
     const std::string path = "/exhibits/" + std::to_string(k);
@@ -250,29 +237,29 @@ FloorGrid::FloorGrid(const FloorPlan& plan, std::span<const Exhibit> exhibits,
     if (ex.kind == ExhibitKind::Pedestal) {
       if (!(ex.size.x > 0) || !(ex.size.y > 0))
         throw SceneError(src, path + "/size", "pedestal '" + ex.id + "' size must be > 0 metres");
-      const bool inside = room ? in_polygon(room->polygon, ex.at) : inside_rooms(ex.at);
+      const bool inside = room ? geo::point_in_polygon(ex.at, room->polygon) : inside_rooms(ex.at);
       if (!inside)
         throw SceneError(src, path + "/at",
                          "pedestal '" + ex.id + "' at " + fmt(ex.at) + " is outside its room" +
                              (room ? " '" + room->id + "'" : std::string()));
-      const glm::dvec2 u(std::cos(ex.yaw), std::sin(ex.yaw));
-      const Polygon bare =
-          make_box(ex.at, u, -ex.size.x / 2, ex.size.x / 2, -ex.size.y / 2, ex.size.y / 2);
+      const PedestalFootprint& fp = layout.pedestals[next_pedestal++];
+      const glm::dvec2 u = fp.u;
+      const Polygon& bare = fp.corners;
       for (std::size_t w = 0; w < bare_walls.size(); ++w)
-        if (convex_overlap(bare, bare_walls[w], 1e-6))
+        if (geo::convex_overlap(bare, bare_walls[w], 1e-6))
           throw SceneError(src, path,
                            "pedestal '" + ex.id + "' at " + fmt(ex.at) +
                                " overlaps a wall (an exhibit inside a wall cannot be visited)");
       Obstacle o;
       o.kind = ObstacleKind::Pedestal;
       o.owner = ex.id;
-      o.shape = make_box(ex.at, u, -ex.size.x / 2 - r, ex.size.x / 2 + r, -ex.size.y / 2 - r,
+      o.shape = geo::box(ex.at, u, -ex.size.x / 2 - r, ex.size.x / 2 + r, -ex.size.y / 2 - r,
                          ex.size.y / 2 + r);
       o.raster = o.shape;
       obstacles_.push_back(std::move(o));
     } else {
       const PaintingWall w = find_painting_wall(plan, ex);
-      if (!(w.offset <= T / 2 + kOnWallEps))
+      if (!(w.offset <= T / 2 + kOnWallTolerance))
         throw SceneError(src, path + "/at",
                          "painting '" + ex.id + "' at " + fmt(ex.at) + " is not on a wall" +
                              (room ? " of room '" + room->id + "'" : std::string()) +
@@ -337,15 +324,17 @@ FloorGrid::FloorGrid(const FloorPlan& plan, std::span<const Exhibit> exhibits,
     for (const glm::dvec2 v : o.shape) {
       bool dup = false;
       for (const Corner& c : corners_)
-        if (len(c.at - v) < kGeomEps) dup = true;
+        if (geo::length(c.at - v) < kGeomEps) dup = true;
       if (dup) continue;
       std::vector<double> angles;
       auto add_edges = [&](const Polygon& poly) {
         for (std::size_t k = 0; k < poly.size(); ++k) {
           const glm::dvec2 a = poly[k], b = poly[(k + 1) % poly.size()];
-          if (segment_distance(v, a, b) > kGeomEps) continue;
-          if (len(a - v) > kGeomEps) angles.push_back(wrap_angle(std::atan2(a.y - v.y, a.x - v.x)));
-          if (len(b - v) > kGeomEps) angles.push_back(wrap_angle(std::atan2(b.y - v.y, b.x - v.x)));
+          if (geo::point_segment_distance(v, a, b) > kGeomEps) continue;
+          if (geo::length(a - v) > kGeomEps)
+            angles.push_back(wrap_angle(std::atan2(a.y - v.y, a.x - v.x)));
+          if (geo::length(b - v) > kGeomEps)
+            angles.push_back(wrap_angle(std::atan2(b.y - v.y, b.x - v.x)));
         }
       };
       for (const Obstacle& q : obstacles_) add_edges(q.shape);
@@ -396,20 +385,20 @@ bool FloorGrid::is_free_point(glm::dvec2 p) const {
 
 bool FloorGrid::inside_rooms(glm::dvec2 p) const {
   for (const Room& r : plan_.rooms)
-    if (in_polygon(r.polygon, p)) return true;
+    if (geo::point_in_polygon(p, r.polygon)) return true;
   return false;
 }
 
 bool FloorGrid::blocked_point(glm::dvec2 p) const {
   if (!inside_rooms(p)) return true;
   for (const Obstacle& o : obstacles_)
-    if (in_convex(o.shape, p, -kGeomEps)) return true;
+    if (geo::inside_convex_grown(p, o.shape, -kGeomEps)) return true;
   return false;
 }
 
 bool FloorGrid::grid_clear(glm::dvec2 a, glm::dvec2 b, double allowance_a,
                            double allowance_b) const {
-  const double L = len(b - a);
+  const double L = geo::length(b - a);
   const auto ca = cell_at(a), cb = cell_at(b);
   if (!ca || !cb) return false;
   if (L <= 0) return true;

@@ -80,7 +80,7 @@ struct Canvas {
           } else if (g.obstacle_mask()[k]) {
             col = kWall;
             for (const Obstacle* o : peds)
-              if (in_convex(o->shape, p, 0.0)) col = kPedestal;
+              if (geo::inside_convex_grown(p, o->shape, 0.0)) col = kPedestal;
           }
         }
         put(x, y, col);

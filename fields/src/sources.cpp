@@ -14,7 +14,7 @@ using namespace detail;
 
 double FieldSource::distance(glm::dvec2 p, glm::dvec2* closest) const {
   const std::size_t n = shape.size();
-  if (in_convex(shape, p, 0.0)) {
+  if (geo::inside_convex_grown(p, shape, 0.0)) {
     if (closest) *closest = p;
     return 0.0;
   }
@@ -23,12 +23,12 @@ double FieldSource::distance(glm::dvec2 p, glm::dvec2* closest) const {
     if (!emits[k]) continue;
     const glm::dvec2 a = shape[k], b = shape[(k + 1) % n];
     const glm::dvec2 e = b - a;
-    const double l = len(e);
+    const double l = geo::length(e);
     if (l <= 0) continue;
     const glm::dvec2 out(e.y / l, -e.x / l);  // outward normal of a CCW polygon
-    if (dot2(p - a, out) < -kGeomEps) continue;
+    if (geo::dot(p - a, out) < -kGeomEps) continue;
     double t = 0;
-    const double d = segment_distance(p, a, b, &t);
+    const double d = geo::point_segment_distance(p, a, b, &t);
     if (d < best) {
       best = d;
       if (closest) *closest = a + t * e;
@@ -76,7 +76,7 @@ glm::dvec2 nearest_seed(const FloorGrid& g, const std::vector<Seed>& seeds, glm:
   glm::dvec2 at = p;
   for (const Seed& s : seeds) {
     const glm::dvec2 c = g.cell_centre(s.index % g.nx(), s.index / g.nx());
-    const double d = len(c - p);
+    const double d = geo::length(c - p);
     if (d < best) {
       best = d;
       at = c;
@@ -96,14 +96,14 @@ FieldSource exhibit_source(const FloorGrid& g, std::size_t index) {
   glm::dvec2 prefer = ex.at;
   if (ex.kind == ExhibitKind::Pedestal) {
     const glm::dvec2 u(std::cos(ex.yaw), std::sin(ex.yaw));
-    src.shape = make_box(ex.at, u, -ex.size.x / 2 - r, ex.size.x / 2 + r, -ex.size.y / 2 - r,
+    src.shape = geo::box(ex.at, u, -ex.size.x / 2 - r, ex.size.x / 2 + r, -ex.size.y / 2 - r,
                          ex.size.y / 2 + r);
     src.emits.assign(4, true);
   } else {
     const PaintingWall w = find_painting_wall(g.plan(), ex);
     SYNMOV_INVARIANT(std::isfinite(w.offset), "painting_has_wall");
     // The wall slab behind the painting, from the wall line to the face; only the face emits.
-    src.shape = make_box(w.foot, w.u, -ex.size.x / 2, ex.size.x / 2, 0.0, T / 2 + r);
+    src.shape = geo::box(w.foot, w.u, -ex.size.x / 2, ex.size.x / 2, 0.0, T / 2 + r);
     src.emits = {false, false, true, false};
     prefer = w.foot + w.n * (T / 2 + r + g.cell_size());
   }
@@ -122,7 +122,7 @@ FieldSource door_source(const FloorGrid& g, std::size_t index) {
   const DoorGap& d = g.doors()[index];
   FieldSource src;
   src.id = d.id;
-  src.shape = make_box(d.centre, d.along, -d.half_width, d.half_width, -d.half_depth, d.half_depth);
+  src.shape = geo::box(d.centre, d.along, -d.half_width, d.half_width, -d.half_depth, d.half_depth);
   src.emits = {true, false, true, false};
   const std::vector<Seed> seeds = source_seeds(g, src);
   if (seeds.empty())

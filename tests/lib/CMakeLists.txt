@@ -7,5 +7,3 @@ synmov_test(lib_test
     static_geometry_test.cpp
   DEPS synmov::lib nlohmann_json::nlohmann_json
   LABELS lib)
-# floor_plan_test.cpp checks the private triangulation and wall layout directly.
-target_include_directories(lib_test PRIVATE ${PROJECT_SOURCE_DIR}/lib/scene/src)

@@ -1,14 +1,14 @@
-// The private floor-plan geometry: ear clipping and the shared wall layout.
+// The floor-plan layout (synmov/scene/plan_layout.h) and the 2-D geometry kit
+// (synmov/base/geometry2d.h), through their public headers.
 #include <doctest/doctest.h>
 
 #include <cmath>
 #include <numbers>
 
-#include "floor_plan.h"
 #include "synmov/lib.h"
 
 using glm::dvec2;
-using synmov::plan::orient;
+using synmov::geo::orient;
 
 namespace {
 
@@ -44,7 +44,7 @@ bool in_triangle_strict(const dvec2& p, const dvec2& a, const dvec2& b, const dv
 // Checks a triangulation: counter-clockwise, non-degenerate, areas sum to the polygon's, and
 // sample points inside the polygon are covered exactly once (outside: never).
 void check_triangulation(const Poly& poly, std::size_t expect_max) {
-  const auto tris = synmov::plan::triangulate(poly);
+  const auto tris = synmov::triangulate(poly);
   CHECK(tris.size() <= expect_max);
   CHECK(!tris.empty());
   double sum = 0;
@@ -53,17 +53,17 @@ void check_triangulation(const Poly& poly, std::size_t expect_max) {
     CHECK(o > 0);
     sum += 0.5 * o;
   }
-  const double area = synmov::plan::signed_area(poly);
+  const double area = synmov::geo::signed_area(poly);
   CHECK(std::fabs(sum - area) <= 1e-9 * std::fabs(area));
   dvec2 lo = poly[0], hi = poly[0];
   for (const dvec2& p : poly) lo = glm::min(lo, p), hi = glm::max(hi, p);
   synmov::RandomStream rs(1, 2, 3);
   for (int i = 0; i < 2000; ++i) {
     const dvec2 p(rs.uniform(lo.x, hi.x), rs.uniform(lo.y, hi.y));
-    if (synmov::plan::distance_to_boundary(p, poly) < 1e-6) continue;
+    if (synmov::geo::distance_to_boundary(p, poly) < 1e-6) continue;
     int covered = 0;
     for (const auto& t : tris) covered += in_triangle_strict(p, poly[t[0]], poly[t[1]], poly[t[2]]);
-    const bool inside = synmov::plan::point_in_polygon(p, poly);
+    const bool inside = synmov::geo::point_in_polygon(p, poly);
     // Points on an internal diagonal belong to no triangle strictly; allow 0 only there.
     if (inside)
       CHECK(covered <= 1);
@@ -73,8 +73,7 @@ void check_triangulation(const Poly& poly, std::size_t expect_max) {
       double d = INFINITY;
       for (const auto& t : tris)
         for (int k = 0; k < 3; ++k)
-          d = std::min(d,
-                       synmov::plan::point_segment_distance(p, poly[t[k]], poly[t[(k + 1) % 3]]));
+          d = std::min(d, synmov::geo::point_segment_distance(p, poly[t[k]], poly[t[(k + 1) % 3]]));
       CHECK(d < 1e-9);
     }
   }
@@ -110,23 +109,22 @@ TEST_SUITE("lib") {
   TEST_CASE("ear clipping terminates on degenerate input") {
     // Not valid rooms (validation rejects them); the triangulator must still return.
     const Poly bowtie{{0, 0}, {4, 0}, {0, 3}, {4, 3}};
-    CHECK(synmov::plan::triangulate(bowtie).size() <= 2);
+    CHECK(synmov::triangulate(bowtie).size() <= 2);
     const Poly line{{0, 0}, {1, 0}, {2, 0}, {3, 0}};
-    CHECK(synmov::plan::triangulate(line).empty());
+    CHECK(synmov::triangulate(line).empty());
     const Poly nan{{0, 0}, {NAN, 0}, {1, 1}, {0, 1}};
-    CHECK(synmov::plan::triangulate(nan).size() <= 2);
+    CHECK(synmov::triangulate(nan).size() <= 2);
   }
 
   TEST_CASE("polygon problems are found and located") {
     std::size_t where = 99;
-    CHECK(synmov::plan::polygon_problem({{0, 0}, {1, 0}, {1, 1}}, where).empty());
-    CHECK(synmov::plan::polygon_problem({{0, 0}, {1, 0}}, where).find("at least 3") !=
-          std::string::npos);
-    CHECK(synmov::plan::polygon_problem({{0, 0}, {4, 0}, {1, 3}, {3, 3}}, where)
+    CHECK(synmov::polygon_problem({{0, 0}, {1, 0}, {1, 1}}, where).empty());
+    CHECK(synmov::polygon_problem({{0, 0}, {1, 0}}, where).find("at least 3") != std::string::npos);
+    CHECK(synmov::polygon_problem({{0, 0}, {4, 0}, {1, 3}, {3, 3}}, where)
               .find("self-intersecting") != std::string::npos);
     CHECK(where == 3);
     // Touching at a vertex counts as self-intersecting (the room would pinch to a point).
-    CHECK(synmov::plan::polygon_problem({{0, 0}, {4, 0}, {2, 2}, {4, 4}, {0, 4}, {2, 2}}, where)
+    CHECK(synmov::polygon_problem({{0, 0}, {4, 0}, {2, 2}, {4, 4}, {0, 4}, {2, 2}}, where)
               .find("self-intersecting") != std::string::npos);
   }
 
@@ -135,16 +133,16 @@ TEST_SUITE("lib") {
     plan.wall_thickness = 0.2;
     plan.rooms.push_back({"a", {{0, 0}, {5, 0}, {5, 4}, {0, 4}}});
     plan.rooms.push_back({"b", {{5, -1}, {9, -1}, {9, 4}, {5, 4}}});  // shares x = 5, 0..4
-    const auto layout = synmov::plan::wall_layout(plan, 1e-3);
+    const auto layout = synmov::plan_layout(plan, {});
     // a: 4 edges; b: 4 edges, its west edge split at (5, 0) into 2, one shared with a.
-    CHECK(layout.pieces.size() == 8);
+    CHECK(layout.walls.size() == 8);
     int shared = 0;
-    for (const auto& w : layout.pieces) shared += w.left_room >= 0 && w.right_room >= 0;
+    for (const auto& w : layout.walls) shared += w.left_room >= 0 && w.right_room >= 0;
     CHECK(shared == 1);
     // No two pieces overlap along a common line.
-    for (std::size_t i = 0; i < layout.pieces.size(); ++i)
-      for (std::size_t j = i + 1; j < layout.pieces.size(); ++j) {
-        const auto &p = layout.pieces[i], &q = layout.pieces[j];
+    for (std::size_t i = 0; i < layout.walls.size(); ++i)
+      for (std::size_t j = i + 1; j < layout.walls.size(); ++j) {
+        const auto &p = layout.walls[i], &q = layout.walls[j];
         const bool collinear =
             std::fabs(orient(p.a, p.b, q.a)) < 1e-12 && std::fabs(orient(p.a, p.b, q.b)) < 1e-12;
         if (!collinear) continue;
@@ -162,8 +160,8 @@ TEST_SUITE("lib") {
     plan.wall_thickness = 0.2;
     plan.rooms.push_back({"a", {{0, 0}, {4, 0}, {4, 4}, {0, 4}}});
     plan.rooms.push_back({"b", {{4, 0}, {8, 0}, {8, 4}, {4, 4}}});
-    const auto layout = synmov::plan::wall_layout(plan, 1e-3);
-    for (const auto& w : layout.pieces) {
+    const auto layout = synmov::plan_layout(plan, {});
+    for (const auto& w : layout.walls) {
       const bool vertical = w.a.x == w.b.x;
       if (vertical && w.a.x == 4) {
         // Stem of two T-junctions: both faces stop at the faces of the straight walls.
@@ -191,17 +189,17 @@ TEST_SUITE("lib") {
     plan.rooms.push_back({"a", {{0, 0}, dir(330), dir(30), dir(90)}});
     plan.rooms.push_back({"b", {{0, 0}, dir(90), dir(150), dir(210)}});
     plan.rooms.push_back({"c", {{0, 0}, dir(210), dir(270), dir(330)}});
-    const auto layout = synmov::plan::wall_layout(plan, 1e-3);
+    const auto layout = synmov::plan_layout(plan, {});
     // The centre and the three outer ends of the shared walls are three-way junctions; the
     // outer 120-degree corners are mitred.
     CHECK(layout.pillars.size() == 4);
     int at_origin = 0;
     for (const dvec2& p : layout.pillars) at_origin += glm::length(p) < 1e-12;
     CHECK(at_origin == 1);
-    const auto oct = synmov::plan::pillar_polygon({0, 0}, 0.2);
+    const auto oct = synmov::pillar_polygon({0, 0}, 0.2);
     REQUIRE(oct.size() == 8);
-    CHECK(synmov::plan::signed_area(oct) > 0);
+    CHECK(synmov::geo::signed_area(oct) > 0);
     // Its inscribed circle is half a wall thickness.
-    CHECK(synmov::plan::distance_to_boundary({0, 0}, oct) == doctest::Approx(0.1));
+    CHECK(synmov::geo::distance_to_boundary({0, 0}, oct) == doctest::Approx(0.1));
   }
 }

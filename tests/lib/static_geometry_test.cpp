@@ -7,7 +7,6 @@
 #include <numbers>
 #include <set>
 
-#include "floor_plan.h"
 #include "synmov/lib.h"
 
 using glm::dvec2;
@@ -126,14 +125,13 @@ TEST_SUITE("lib") {
             bool in_door = false;
             double door_h = 0;
             for (const auto& d : s.plan.doors)
-              if (synmov::plan::point_segment_distance(d.at, a, b) < 1e-3 &&
-                  std::fabs(synmov::plan::along(d.at, a, b) - s_) < 0.5 * d.width - 1e-3)
+              if (synmov::geo::point_segment_distance(d.at, a, b) < 1e-3 &&
+                  std::fabs(synmov::geo::along(d.at, a, b) - s_) < 0.5 * d.width - 1e-3)
                 in_door = true, door_h = d.height;
             bool near_jamb = false;
             for (const auto& d : s.plan.doors)
-              if (synmov::plan::point_segment_distance(d.at, a, b) < 1e-3 &&
-                  std::fabs(std::fabs(synmov::plan::along(d.at, a, b) - s_) - 0.5 * d.width) <=
-                      1e-3)
+              if (synmov::geo::point_segment_distance(d.at, a, b) < 1e-3 &&
+                  std::fabs(std::fabs(synmov::geo::along(d.at, a, b) - s_) - 0.5 * d.width) <= 1e-3)
                 near_jamb = true;
             if (near_jamb) continue;
             for (double across : {-0.45 * t, 0.0, 0.45 * t}) {
@@ -184,7 +182,7 @@ TEST_SUITE("lib") {
         for (const auto& room : s.plan.rooms)
           for (std::size_t i = 0; i < room.polygon.size(); ++i) {
             const dvec2 a = room.polygon[i], b = room.polygon[(i + 1) % room.polygon.size()];
-            if (synmov::plan::point_segment_distance(d.at, a, b) < 1e-3)
+            if (synmov::geo::point_segment_distance(d.at, a, b) < 1e-3)
               dir = glm::normalize(dvec2(-(b - a).y, (b - a).x));
           }
         REQUIRE(glm::length(dir) > 0.5);
@@ -205,11 +203,11 @@ TEST_SUITE("lib") {
     for (const synmov::Scene& s : plans()) {
       const auto g = synmov::build_static_geometry(s);
       for (const auto& room : s.plan.rooms) {
-        const double area = synmov::plan::signed_area(room.polygon);
+        const double area = synmov::geo::signed_area(room.polygon);
         double sum = 0;
-        for (const auto& t : synmov::plan::triangulate(room.polygon))
-          sum += 0.5 *
-                 synmov::plan::orient(room.polygon[t[0]], room.polygon[t[1]], room.polygon[t[2]]);
+        for (const auto& t : synmov::triangulate(room.polygon))
+          sum +=
+              0.5 * synmov::geo::orient(room.polygon[t[0]], room.polygon[t[1]], room.polygon[t[2]]);
         CHECK(std::fabs(sum - area) <= 1e-9 * area);
         // The float mesh agrees to float precision, and lies at z = 0 facing up.
         for (const auto& m : g.meshes) {
@@ -335,15 +333,15 @@ TEST_SUITE("lib") {
   TEST_CASE("pedestals and wall pieces are boxes of 12 triangles") {
     const synmov::Scene s = synmov::builtin_museum();
     const auto g = synmov::build_static_geometry(s);
-    const auto layout = synmov::plan::wall_layout(s.plan, 1e-3);
+    const auto layout = synmov::plan_layout(s);
     std::map<std::string, std::size_t> tris;
     for (const auto& m : g.meshes) tris[g.object_names.at(m.object_id)] += m.indices.size() / 3;
     for (const auto& e : s.exhibits) CHECK(tris["exhibit/" + e.id] == 12);
     // A plain piece is one box; each door adds a jamb box and a lintel box without end faces
     // (the jambs' faces continue above the opening): 12 + 20 per door.
     std::size_t with_doors = 0;
-    for (std::size_t n = 0; n < layout.pieces.size(); ++n) {
-      const std::size_t doors = layout.pieces[n].doors.size();
+    for (std::size_t n = 0; n < layout.walls.size(); ++n) {
+      const std::size_t doors = layout.walls[n].doors.size();
       with_doors += doors > 0;
       CHECK(tris["wall/" + std::to_string(n)] == 12 + 20 * doors);
     }
@@ -404,12 +402,12 @@ TEST_SUITE("lib") {
       const dvec3 front = c + 0.1 * dvec3(m.normals[0]);
       bool in_room = false;
       for (const auto& r : s.plan.rooms)
-        in_room = in_room || synmov::plan::point_in_polygon(dvec2(front), r.polygon);
+        in_room = in_room || synmov::geo::point_in_polygon(dvec2(front), r.polygon);
       CHECK(in_room);
       // ... and it stands wall_thickness / 2 + 2 cm from the wall centre line.
       double dmin = INFINITY;
       for (const auto& r : s.plan.rooms)
-        dmin = std::min(dmin, synmov::plan::distance_to_boundary(dvec2(c), r.polygon));
+        dmin = std::min(dmin, synmov::geo::distance_to_boundary(dvec2(c), r.polygon));
       CHECK(dmin == doctest::Approx(0.5 * s.plan.wall_thickness + 0.02).epsilon(1e-5));
     }
   }

@@ -1,5 +1,6 @@
-// 2-D floor-plan geometry: predicates, ear clipping and shared-wall pieces.
-#include "floor_plan.h"
+// The floor-plan layout (synmov/scene/plan_layout.h): room-outline predicates, ear clipping,
+// shared wall pieces, door openings and pedestal footprints.
+#include "synmov/scene/plan_layout.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +8,18 @@
 #include <numeric>
 #include <utility>
 
-namespace synmov::plan {
+#include "synmov/base/detmath.h"
+#include "synmov/base/geometry2d.h"
+
+namespace synmov {
+
+using geo::along;
+using geo::cross;
+using geo::left_of;
+using geo::orient;
+using geo::point_segment_distance;
+using geo::segments_intersect;
+using geo::signed_area;
 
 namespace {
 
@@ -22,85 +34,7 @@ bool lex_less(const glm::dvec2& p, const glm::dvec2& q) {
   return p.x < q.x || (p.x == q.x && p.y < q.y);
 }
 
-bool on_segment_collinear(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& p) {
-  return std::min(a.x, b.x) <= p.x && p.x <= std::max(a.x, b.x) && std::min(a.y, b.y) <= p.y &&
-         p.y <= std::max(a.y, b.y);
-}
-
-int sign(double v) {
-  return (v > 0) - (v < 0);
-}
-
 }  // namespace
-
-double orient(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c) {
-  return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
-}
-
-double signed_area(const std::vector<glm::dvec2>& poly) {
-  // Shoelace about the first vertex: the same terms the triangle fan sums, which keeps the
-  // comparison with triangulated areas tight.
-  double twice = 0.0;
-  for (std::size_t i = 1; i + 1 < poly.size(); ++i) twice += orient(poly[0], poly[i], poly[i + 1]);
-  return 0.5 * twice;
-}
-
-bool segments_intersect(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c,
-                        const glm::dvec2& d) {
-  const int o1 = sign(orient(a, b, c)), o2 = sign(orient(a, b, d));
-  const int o3 = sign(orient(c, d, a)), o4 = sign(orient(c, d, b));
-  if (o1 * o2 < 0 && o3 * o4 < 0) return true;  // proper crossing
-  if (o1 == 0 && on_segment_collinear(a, b, c)) return true;
-  if (o2 == 0 && on_segment_collinear(a, b, d)) return true;
-  if (o3 == 0 && on_segment_collinear(c, d, a)) return true;
-  if (o4 == 0 && on_segment_collinear(c, d, b)) return true;
-  return false;
-}
-
-double point_segment_distance(const glm::dvec2& p, const glm::dvec2& a, const glm::dvec2& b) {
-  const glm::dvec2 ab = b - a;
-  const double len2 = glm::dot(ab, ab);
-  double s = len2 > 0.0 ? glm::dot(p - a, ab) / len2 : 0.0;
-  s = std::clamp(s, 0.0, 1.0);
-  return glm::length(p - (a + s * ab));
-}
-
-double segment_segment_distance(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c,
-                                const glm::dvec2& d) {
-  if (segments_intersect(a, b, c, d)) return 0.0;
-  return std::min({point_segment_distance(a, c, d), point_segment_distance(b, c, d),
-                   point_segment_distance(c, a, b), point_segment_distance(d, a, b)});
-}
-
-bool point_in_polygon(const glm::dvec2& p, const std::vector<glm::dvec2>& poly) {
-  bool inside = false;
-  const std::size_t n = poly.size();
-  for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
-    const glm::dvec2& a = poly[i];
-    const glm::dvec2& b = poly[j];
-    if ((a.y > p.y) != (b.y > p.y)) {
-      const double x = a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x);
-      if (p.x < x) inside = !inside;
-    }
-  }
-  return inside;
-}
-
-double distance_to_boundary(const glm::dvec2& p, const std::vector<glm::dvec2>& poly) {
-  double d = INFINITY;
-  for (std::size_t i = 0; i < poly.size(); ++i)
-    d = std::min(d, point_segment_distance(p, poly[i], poly[(i + 1) % poly.size()]));
-  return d;
-}
-
-double convex_segment_distance(const std::vector<glm::dvec2>& convex, const glm::dvec2& a,
-                               const glm::dvec2& b) {
-  if (point_in_polygon(a, convex) || point_in_polygon(b, convex)) return 0.0;
-  double d = INFINITY;
-  for (std::size_t i = 0; i < convex.size(); ++i)
-    d = std::min(d, segment_segment_distance(convex[i], convex[(i + 1) % convex.size()], a, b));
-  return d;
-}
 
 std::string polygon_problem(const std::vector<glm::dvec2>& poly, std::size_t& where) {
   const std::size_t n = poly.size();
@@ -209,24 +143,11 @@ std::vector<std::array<std::uint32_t, 3>> triangulate(const std::vector<glm::dve
   return out;
 }
 
-double along(const glm::dvec2& p, const glm::dvec2& a, const glm::dvec2& b) {
-  const glm::dvec2 d = b - a;
-  const double len = glm::length(d);
-  return len > 0.0 ? glm::dot(p - a, d) / len : 0.0;
-}
-
 namespace {
-
-glm::dvec2 left_of(const glm::dvec2& d) {
-  return {-d.y, d.x};
-}
-double cross2(const glm::dvec2& a, const glm::dvec2& b) {
-  return a.x * b.y - a.y * b.x;
-}
 
 // Parameter s where the line q + d s meets the line p + c r (lines not parallel).
 double meet(const glm::dvec2& q, const glm::dvec2& d, const glm::dvec2& p, const glm::dvec2& c) {
-  return cross2(p - q, c) / cross2(d, c);
+  return cross(p - q, c) / cross(d, c);
 }
 
 // Wall corners sharper than this (angle between the two pieces) get a pillar, not a mitre
@@ -237,6 +158,15 @@ constexpr double kMitreMaxCos = 0.7071067811865476;
 constexpr double kStemMinSine = 0.5;
 
 }  // namespace
+
+PedestalFootprint pedestal_footprint(const Exhibit& e) {
+  PedestalFootprint f;
+  f.centre = e.at;
+  f.u = glm::dvec2(det::cos(e.yaw), det::sin(e.yaw));
+  f.half = 0.5 * e.size;
+  f.corners = geo::box(e.at, f.u, -f.half.x, f.half.x, -f.half.y, f.half.y);
+  return f;
+}
 
 std::vector<glm::dvec2> pillar_polygon(const glm::dvec2& centre, double t) {
   // Vertices at k * 45 degrees: no face is parallel to an axis-aligned wall, so the pillar
@@ -251,7 +181,8 @@ std::vector<glm::dvec2> pillar_polygon(const glm::dvec2& centre, double t) {
   return out;
 }
 
-WallLayout wall_layout(const FloorPlan& plan, double tol) {
+PlanLayout plan_layout(const FloorPlan& plan, std::span<const Exhibit> exhibits) {
+  const double tol = kOnWallTolerance;
   using Key = std::array<double, 4>;
   std::map<Key, WallPiece> pieces;
   for (std::size_t r = 0; r < plan.rooms.size(); ++r) {
@@ -290,8 +221,8 @@ WallLayout wall_layout(const FloorPlan& plan, double tol) {
       }
     }
   }
-  WallLayout layout;
-  std::vector<WallPiece>& out = layout.pieces;
+  PlanLayout layout;
+  std::vector<WallPiece>& out = layout.walls;
   out.reserve(pieces.size());
   for (auto& [key, w] : pieces) out.push_back(std::move(w));
 
@@ -306,7 +237,7 @@ WallLayout wall_layout(const FloorPlan& plan, double tol) {
     return glm::normalize(v == w.a ? w.b - w.a : w.a - w.b);
   };
   auto opposite = [](const glm::dvec2& d, const glm::dvec2& e) {
-    return std::fabs(cross2(d, e)) < kCollinearSine && glm::dot(d, e) < 0.0;
+    return std::fabs(cross(d, e)) < kCollinearSine && glm::dot(d, e) < 0.0;
   };
   const double half_t = 0.5 * plan.wall_thickness;
   std::vector<std::array<double, 2>> pillar_keys;
@@ -376,22 +307,53 @@ WallLayout wall_layout(const FloorPlan& plan, double tol) {
   pillar_keys.erase(std::unique(pillar_keys.begin(), pillar_keys.end()), pillar_keys.end());
   for (const auto& k : pillar_keys) layout.pillars.push_back({k[0], k[1]});
 
+  // Door openings: every room edge through the door centre, and the one wall piece it cuts
+  // (the first whose interior holds the centre).
   for (std::size_t d = 0; d < plan.doors.size(); ++d) {
-    const glm::dvec2 c = plan.doors[d].at;
-    for (WallPiece& w : out) {
-      const double s = along(c, w.a, w.b);
-      if (s > 0.0 && s < glm::length(w.b - w.a) && point_segment_distance(c, w.a, w.b) < tol) {
+    const Door& door = plan.doors[d];
+    DoorOpening o;
+    o.width = door.width;
+    o.height = door.height;
+    for (std::size_t r = 0; r < plan.rooms.size(); ++r) {
+      const auto& poly = plan.rooms[r].polygon;
+      for (std::size_t e = 0; e < poly.size(); ++e) {
+        const glm::dvec2 a = poly[e], b = poly[(e + 1) % poly.size()];
+        if (!(point_segment_distance(door.at, a, b) < tol)) continue;
+        if (o.edges.empty()) {
+          o.u = (b - a) / geo::length(b - a);
+          o.inward = left_of(o.u);  // rooms are counter-clockwise: interior on the left
+        }
+        o.edges.push_back({int(r), e, along(door.at, a, b)});
+        if (std::find(o.rooms.begin(), o.rooms.end(), int(r)) == o.rooms.end())
+          o.rooms.push_back(int(r));
+      }
+    }
+    o.exterior = o.rooms.size() == 1;
+    for (std::size_t k = 0; k < out.size(); ++k) {
+      WallPiece& w = out[k];
+      const double s = along(door.at, w.a, w.b);
+      if (s > 0.0 && s < glm::length(w.b - w.a) &&
+          point_segment_distance(door.at, w.a, w.b) < tol) {
         w.doors.push_back(int(d));
+        o.piece = int(k);
+        o.along = s;
         break;
       }
     }
+    layout.doors.push_back(std::move(o));
   }
   for (WallPiece& w : out)
     std::sort(w.doors.begin(), w.doors.end(), [&](int x, int y) {
-      const double sx = along(plan.doors[x].at, w.a, w.b), sy = along(plan.doors[y].at, w.a, w.b);
+      const double sx = layout.doors[x].along, sy = layout.doors[y].along;
       return sx < sy || (sx == sy && x < y);
     });
+
+  for (std::size_t i = 0; i < exhibits.size(); ++i) {
+    if (exhibits[i].kind != ExhibitKind::Pedestal) continue;
+    layout.pedestals.push_back(pedestal_footprint(exhibits[i]));
+    layout.pedestals.back().exhibit = int(i);
+  }
   return layout;
 }
 
-}  // namespace synmov::plan
+}  // namespace synmov

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "synmov/scene.h"
+#include "synmov/scene/plan_layout.h"  // kOnWallTolerance
 
 namespace synmov::scene_detail {
 
@@ -24,10 +25,7 @@ inline constexpr std::size_t kMaxNameLength = 256;          ///< characters of t
 inline constexpr double kMaxCoordinate = 1.0e4;             ///< |x|, |y|, |z| in metres
 inline constexpr double kMaxIntensity = 1.0e6;              ///< light / ambient RGB, linear units
 
-// Tolerances.
-inline constexpr double kOnWallTolerance = 1e-3;       ///< metres: a point this close to a room
-                                                       ///< edge lies on it (doors, paintings, and
-                                                       ///< vertices on other rooms' edges)
+// Tolerances (the on-wall tolerance is synmov::kOnWallTolerance, synmov/scene/plan_layout.h).
 inline constexpr double kOrthonormalTolerance = 1e-6;  ///< max |R R^T - I| entry
 inline constexpr double kDoorClearance = 0.3;  ///< metres kept free of pedestals in front of
                                                ///< and behind a door opening (from the wall face)

@@ -7,8 +7,9 @@
 #include <map>
 #include <utility>
 
-#include "floor_plan.h"
 #include "scene_internal.h"
+#include "synmov/base/geometry2d.h"
+#include "synmov/scene/plan_layout.h"
 
 namespace synmov::scene_detail {
 
@@ -53,8 +54,8 @@ bool painting_fits(const Exhibit& e, const std::vector<glm::dvec2>& poly, std::s
   if (n < 3 || edge >= n) return false;
   const glm::dvec2 prev = poly[(edge + n - 1) % n], p = poly[edge], q = poly[(edge + 1) % n],
                    next = poly[(edge + 2) % n];
-  if (plan::point_segment_distance(e.at, p, q) >= kOnWallTolerance) return false;
-  const double half_t = 0.5 * wall_thickness, s = plan::along(e.at, p, q), len = glm::length(q - p);
+  if (geo::point_segment_distance(e.at, p, q) >= kOnWallTolerance) return false;
+  const double half_t = 0.5 * wall_thickness, s = geo::along(e.at, p, q), len = glm::length(q - p);
   // Interior angle at p: from p->q counter-clockwise to p->prev; at q: from q->next to q->p.
   const double lo = corner_clearance(p, q, prev, half_t, true);
   const double hi = corner_clearance(q, next, p, half_t, true);
@@ -71,6 +72,7 @@ class Validator {
     check_plan_numbers();
     check_rooms();
     check_room_overlaps();
+    layout_ = plan_layout(s_);
     check_doors();
     check_wall_layout();
     check_exhibits();
@@ -84,6 +86,7 @@ class Validator {
   Scene& s_;
   FloorPlan& plan_;
   double t_;
+  PlanLayout layout_;  // computed once the rooms are valid and counter-clockwise
 
   [[noreturn]] void fail(const std::string& path, const std::string& reason) const {
     throw SceneError(s_.source, path, reason);
@@ -114,14 +117,14 @@ class Validator {
   // Index of the first room containing p (x-y), or -1.
   int room_containing(const glm::dvec2& p) const {
     for (std::size_t i = 0; i < plan_.rooms.size(); ++i)
-      if (plan::point_in_polygon(p, plan_.rooms[i].polygon)) return int(i);
+      if (geo::point_in_polygon(p, plan_.rooms[i].polygon)) return int(i);
     return -1;
   }
 
   // Smallest distance from p to any room edge (any wall centre line), metres.
   double wall_distance(const glm::dvec2& p) const {
     double d = INFINITY;
-    for (const Room& r : plan_.rooms) d = std::min(d, plan::distance_to_boundary(p, r.polygon));
+    for (const Room& r : plan_.rooms) d = std::min(d, geo::distance_to_boundary(p, r.polygon));
     return d;
   }
 
@@ -164,12 +167,12 @@ class Validator {
         for (int c = 0; c < 3; ++c)
           if (!(albedo[c] >= 0.0f && albedo[c] <= 1.0f)) fail(rp + key, "albedo must be in [0, 1]");
       std::size_t where = 0;
-      const std::string problem = plan::polygon_problem(room.polygon, where);
+      const std::string problem = polygon_problem(room.polygon, where);
       if (!problem.empty())
         fail(where == std::size_t(-1) ? path : path + "/" + std::to_string(where),
              "room '" + room.id + "': " + problem);
       // The rest of synmov relies on counter-clockwise outlines (interior on the left).
-      if (plan::signed_area(room.polygon) < 0.0)
+      if (geo::signed_area(room.polygon) < 0.0)
         std::reverse(room.polygon.begin(), room.polygon.end());
     }
   }
@@ -180,7 +183,7 @@ class Validator {
     for (std::size_t i = 0; i < rooms.size(); ++i) {
       const auto& P = rooms[i].polygon;
       const std::string path = "/floor_plan/rooms/" + std::to_string(i) + "/polygon";
-      const auto tris = plan::triangulate(P);
+      const auto tris = triangulate(P);
       for (std::size_t j = 0; j < rooms.size(); ++j) {
         if (j == i) continue;
         const auto& Q = rooms[j].polygon;
@@ -192,7 +195,7 @@ class Validator {
               fail(path + "/" + std::to_string(a),
                    "vertex " + fmt(p) + " of room '" + rooms[i].id + "' is within 1 mm of vertex " +
                        fmt(q) + " of room '" + rooms[j].id + "'; make shared vertices equal");
-          if (plan::point_in_polygon(p, Q) && plan::distance_to_boundary(p, Q) > tol)
+          if (geo::point_in_polygon(p, Q) && geo::distance_to_boundary(p, Q) > tol)
             fail(path + "/" + std::to_string(a), "vertex " + fmt(p) + " of room '" + rooms[i].id +
                                                      "' lies inside room '" + rooms[j].id +
                                                      "' (rooms overlap)");
@@ -218,32 +221,60 @@ class Validator {
         // Equal or nested outlines share every vertex with a boundary: test an interior point.
         if (!tris.empty()) {
           const glm::dvec2 c = (P[tris[0][0]] + P[tris[0][1]] + P[tris[0][2]]) / 3.0;
-          if (plan::point_in_polygon(c, Q) && plan::distance_to_boundary(c, Q) > tol)
+          if (geo::point_in_polygon(c, Q) && geo::distance_to_boundary(c, Q) > tol)
             fail(path, "room '" + rooms[i].id + "' overlaps room '" + rooms[j].id + "'");
         }
       }
     }
   }
 
-  // Room edges (room, edge index) whose segment the point lies on.
+  // Edges of room `only_room` whose segment the point lies on (paintings; doors are matched
+  // to edges by the plan layout).
   struct EdgeHit {
     int room;
     std::size_t edge;
     glm::dvec2 a, b;
     double s, len;  // position of the point along a->b and edge length, metres
   };
-  std::vector<EdgeHit> edges_through(const glm::dvec2& p, int only_room = -1) const {
+  std::vector<EdgeHit> edges_through(const glm::dvec2& p, int only_room) const {
     std::vector<EdgeHit> hits;
-    for (std::size_t r = 0; r < plan_.rooms.size(); ++r) {
-      if (only_room >= 0 && int(r) != only_room) continue;
-      const auto& poly = plan_.rooms[r].polygon;
-      for (std::size_t e = 0; e < poly.size(); ++e) {
-        const glm::dvec2 a = poly[e], b = poly[(e + 1) % poly.size()];
-        if (plan::point_segment_distance(p, a, b) < kOnWallTolerance)
-          hits.push_back({int(r), e, a, b, plan::along(p, a, b), glm::length(b - a)});
-      }
+    const auto& poly = plan_.rooms[only_room].polygon;
+    for (std::size_t e = 0; e < poly.size(); ++e) {
+      const glm::dvec2 a = poly[e], b = poly[(e + 1) % poly.size()];
+      if (geo::point_segment_distance(p, a, b) < kOnWallTolerance)
+        hits.push_back({only_room, e, a, b, geo::along(p, a, b), glm::length(b - a)});
     }
     return hits;
+  }
+
+  // The endpoints of a door opening's cut edge k.
+  std::pair<glm::dvec2, glm::dvec2> edge_ends(const EdgeCut& c) const {
+    const auto& poly = plan_.rooms[c.room].polygon;
+    return {poly[c.edge], poly[(c.edge + 1) % poly.size()]};
+  }
+
+  // Position of door `o` along room edge (room, edge) when it cuts that edge.
+  const EdgeCut* cut_of(std::size_t o, int room, std::size_t edge) const {
+    for (const EdgeCut& c : layout_.doors[o].edges)
+      if (c.room == room && c.edge == edge) return &c;
+    return nullptr;
+  }
+
+  // The wall piece door d is cut into ends at every junction on its wall (a vertex of any room
+  // lying on it): the opening plus half a wall thickness each side must fit in the piece.
+  void check_door_junctions(std::size_t d) const {
+    const Door& door = plan_.doors[d];
+    const DoorOpening& opening = layout_.doors[d];
+    const std::string path = "/floor_plan/doors/" + std::to_string(d);
+    const double half_t = 0.5 * t_;
+    if (opening.piece < 0)
+      fail(path + "/width",
+           "door '" + door.id + "' opening crosses the wall junction at " + fmt(door.at));
+    const WallPiece& w = layout_.walls[opening.piece];
+    const double lo = opening.along - 0.5 * door.width, hi = opening.along + 0.5 * door.width;
+    if (lo - half_t < 0.0 || hi + half_t > glm::length(w.b - w.a))
+      fail(path + "/width", "door '" + door.id + "' opening crosses the wall junction at " +
+                                fmt(lo - half_t < 0.0 ? w.a : w.b));
   }
 
   void check_doors() const {
@@ -260,50 +291,45 @@ class Validator {
       if (door.height > plan_.wall_height)
         fail(path + "/height", "door '" + door.id + "' is taller (" + fmt(door.height) +
                                    " m) than the wall (" + fmt(plan_.wall_height) + " m)");
-      const auto hits = edges_through(door.at);
-      if (hits.empty())
+      const DoorOpening& opening = layout_.doors[d];
+      if (opening.edges.empty())
         fail(path + "/at", "door '" + door.id + "' at " + fmt(door.at) +
                                " is not on any wall (its centre must lie within 1 mm of a "
                                "room edge)");
-      for (const EdgeHit& h : hits) {
+      for (const EdgeCut& h : opening.edges) {
         const std::string room = plan_.rooms[h.room].id;
+        const auto [a, b] = edge_ends(h);
+        const double len = glm::length(b - a);
         // The opening plus half a wall thickness each side must fit in the edge, so the
         // perpendicular walls at its ends leave it clear.
         const double lo = h.s - 0.5 * door.width, hi = h.s + 0.5 * door.width;
-        if (lo < half_t || hi > h.len - half_t)
+        if (lo < half_t || hi > len - half_t)
           fail(path + "/width", "door '" + door.id + "' (" + fmt(door.width) +
                                     " m wide) does not fit inside its wall segment (edge " +
                                     std::to_string(h.edge) + " of room '" + room + "', " +
-                                    fmt(h.len) +
+                                    fmt(len) +
                                     " m long, minus half the wall thickness at "
                                     "each end)");
-        for (const Room& r : plan_.rooms)
-          for (const glm::dvec2& v : r.polygon) {
-            if (v == h.a || v == h.b) continue;
-            if (plan::point_segment_distance(v, h.a, h.b) >= kOnWallTolerance) continue;
-            const double sv = plan::along(v, h.a, h.b);
-            if (sv > lo - half_t && sv < hi + half_t)
-              fail(path + "/width", "door '" + door.id + "' opening crosses the wall junction at " +
-                                        fmt(v) + " (vertex of room '" + r.id + "')");
-          }
-        for (std::size_t o = 0; o < d; ++o) {
-          const Door& other = plan_.doors[o];
-          if (plan::point_segment_distance(other.at, h.a, h.b) >= kOnWallTolerance) continue;
-          const double so = plan::along(other.at, h.a, h.b);
-          if (so + 0.5 * other.width > lo && so - 0.5 * other.width < hi)
-            fail(path + "/at", "door '" + door.id + "' overlaps door '" + other.id + "'");
-        }
+        if (&h == &opening.edges.front()) check_door_junctions(d);
       }
+      for (const EdgeCut& h : opening.edges)
+        for (std::size_t o = 0; o < d; ++o) {
+          const EdgeCut* other = cut_of(o, h.room, h.edge);
+          if (!other) continue;
+          const double w_o = plan_.doors[o].width;
+          if (other->s + 0.5 * w_o > h.s - 0.5 * door.width &&
+              other->s - 0.5 * w_o < h.s + 0.5 * door.width)
+            fail(path + "/at", "door '" + door.id + "' overlaps door '" + plan_.doors[o].id + "'");
+        }
     }
   }
 
   // The wall solids as build_static_geometry will make them: every piece must be longer than
   // its end cuts, and every door opening must lie between them.
   void check_wall_layout() const {
-    const plan::WallLayout layout = plan::wall_layout(plan_, kOnWallTolerance);
     // Below this a wall solid would be a sliver, metres.
     constexpr double kMinSolidLength = 1e-3;
-    for (const plan::WallPiece& w : layout.pieces) {
+    for (const WallPiece& w : layout_.walls) {
       if (w.b_left - w.a_left < kMinSolidLength || w.b_right - w.a_right < kMinSolidLength) {
         const int r = w.left_room >= 0 ? w.left_room : w.right_room;
         fail("/floor_plan/rooms/" + std::to_string(r) + "/polygon",
@@ -313,7 +339,7 @@ class Validator {
       }
       for (int di : w.doors) {
         const Door& door = plan_.doors[di];
-        const double s = plan::along(door.at, w.a, w.b);
+        const double s = layout_.doors[di].along;
         if (s - 0.5 * door.width < std::max(w.a_left, w.a_right) - kOnWallTolerance ||
             s + 0.5 * door.width > std::min(w.b_left, w.b_right) + kOnWallTolerance)
           fail("/floor_plan/doors/" + std::to_string(di) + "/width",
@@ -325,20 +351,11 @@ class Validator {
     }
   }
 
-  // Footprint corners of a pedestal, counter-clockwise.
-  static std::vector<glm::dvec2> footprint(const Exhibit& e) {
-    const glm::dvec2 u(std::cos(e.yaw), std::sin(e.yaw)), v(-u.y, u.x);
-    const glm::dvec2 hu = 0.5 * e.size.x * u, hv = 0.5 * e.size.y * v;
-    return {e.at - hu - hv, e.at + hu - hv, e.at + hu + hv, e.at - hu + hv};
-  }
-
   // The region kept clear in front of and behind a door: its opening, extended through the
   // wall and kDoorClearance beyond each face.
-  std::vector<glm::dvec2> door_zone(const Door& door, const glm::dvec2& a,
-                                    const glm::dvec2& b) const {
-    const glm::dvec2 u = glm::normalize(b - a), n(-u.y, u.x);
-    const glm::dvec2 hu = 0.5 * door.width * u, hn = (0.5 * t_ + kDoorClearance) * n;
-    return {door.at - hu - hn, door.at + hu - hn, door.at + hu + hn, door.at - hu + hn};
+  std::vector<glm::dvec2> door_zone(const Door& door, const DoorOpening& opening) const {
+    const double hn = 0.5 * t_ + kDoorClearance;
+    return geo::box(door.at, opening.u, -0.5 * door.width, 0.5 * door.width, -hn, hn);
   }
 
   void check_exhibits() const {
@@ -354,11 +371,11 @@ class Validator {
     // Keep-clear zone of each door (doors are on a wall by now), computed once: exhibits x
     // doors x room edges would be cubic.
     std::vector<std::vector<glm::dvec2>> zones;
-    for (const Door& door : plan_.doors) {
-      const auto hits = edges_through(door.at);
-      SYNMOV_INVARIANT(!hits.empty(), "validated_door_on_wall");
-      zones.push_back(door_zone(door, hits[0].a, hits[0].b));
+    for (std::size_t d = 0; d < plan_.doors.size(); ++d) {
+      SYNMOV_INVARIANT(!layout_.doors[d].edges.empty(), "validated_door_on_wall");
+      zones.push_back(door_zone(plan_.doors[d], layout_.doors[d]));
     }
+    std::size_t next_pedestal = 0;  // layout_.pedestals is in exhibit order
     for (std::size_t i = 0; i < s_.exhibits.size(); ++i) {
       const Exhibit& e = s_.exhibits[i];
       const std::string path = "/exhibits/" + std::to_string(i);
@@ -369,18 +386,21 @@ class Validator {
       if (!(e.size.x > 0.0 && e.size.y > 0.0 && e.size.x <= 100.0 && e.size.y <= 100.0))
         fail(path + "/size", "size must be in (0, 100] m");
       if (!(e.height > 0.0)) fail(path + "/height", "height must be > 0");
-      if (!std::isfinite(e.yaw)) fail(path + "/yaw", "yaw is not finite");
+      // The loader's bound: det::cos / det::sin reduce angles accurately below 1e6 rad.
+      if (!(std::fabs(e.yaw) <= 1000.0)) fail(path + "/yaw", "yaw must be in [-1000, 1000] rad");
       for (int c = 0; c < 3; ++c)
         if (!(e.albedo[c] >= 0.0f && e.albedo[c] <= 1.0f))
           fail(path + "/albedo", "albedo must be in [0, 1]");
       if (e.kind == ExhibitKind::Pedestal) {
         if (e.height > plan_.wall_height)
           fail(path + "/height", "pedestal '" + e.id + "' is taller than the wall");
-        const auto fp = footprint(e);
+        const PedestalFootprint& pf = layout_.pedestals[next_pedestal++];
+        SYNMOV_INVARIANT(pf.exhibit == int(i), "pedestal_footprints_in_exhibit_order");
+        const std::vector<glm::dvec2>& fp = pf.corners;
         glm::dvec2 fp_lo = fp[0], fp_hi = fp[0];
         for (const glm::dvec2& c : fp) fp_lo = glm::min(fp_lo, c), fp_hi = glm::max(fp_hi, c);
         for (const glm::dvec2& c : fp)
-          if (!plan::point_in_polygon(c, room.polygon))
+          if (!geo::point_in_polygon(c, room.polygon))
             fail(path + "/at", "pedestal '" + e.id + "' footprint corner " + fmt(c) +
                                    " is outside its room '" + e.room + "'");
         for (const Room& other : plan_.rooms)
@@ -391,7 +411,7 @@ class Validator {
             if (std::min(a.x, b.x) > fp_hi.x + half_t || std::max(a.x, b.x) < fp_lo.x - half_t ||
                 std::min(a.y, b.y) > fp_hi.y + half_t || std::max(a.y, b.y) < fp_lo.y - half_t)
               continue;
-            if (plan::convex_segment_distance(fp, a, b) < half_t)
+            if (geo::segment_convex_distance(a, b, fp) < half_t)
               fail(path + "/at", "pedestal '" + e.id + "' is inside a wall (edge " +
                                      std::to_string(k) + " of room '" + other.id + "')");
           }
@@ -403,9 +423,9 @@ class Validator {
             continue;
           bool overlap = false;
           for (std::size_t k = 0; k < 4 && !overlap; ++k)
-            overlap = plan::convex_segment_distance(fp, zone[k], zone[(k + 1) % 4]) == 0.0;
-          for (const glm::dvec2& c : zone) overlap = overlap || plan::point_in_polygon(c, fp);
-          for (const glm::dvec2& c : fp) overlap = overlap || plan::point_in_polygon(c, zone);
+            overlap = geo::segment_convex_distance(zone[k], zone[(k + 1) % 4], fp) == 0.0;
+          for (const glm::dvec2& c : zone) overlap = overlap || geo::point_in_polygon(c, fp);
+          for (const glm::dvec2& c : fp) overlap = overlap || geo::point_in_polygon(c, zone);
           if (overlap)
             fail(path + "/at", "pedestal '" + e.id + "' overlaps door '" + plan_.doors[d].id +
                                    "' (its opening and 0.3 m either side are kept clear)");
@@ -427,9 +447,11 @@ class Validator {
                                      fmt(top) + " m, outside the wall (0 to " +
                                      fmt(plan_.wall_height) + " m)");
         const double lo = fit->s - 0.5 * e.size.x, hi = fit->s + 0.5 * e.size.x;
-        for (const Door& door : plan_.doors) {
-          if (plan::point_segment_distance(door.at, fit->a, fit->b) >= kOnWallTolerance) continue;
-          const double sd = plan::along(door.at, fit->a, fit->b);
+        for (std::size_t d = 0; d < plan_.doors.size(); ++d) {
+          const Door& door = plan_.doors[d];
+          const EdgeCut* cut = cut_of(d, r, fit->edge);
+          if (!cut) continue;
+          const double sd = cut->s;
           if (sd + 0.5 * door.width > lo && sd - 0.5 * door.width < hi && bottom < door.height)
             fail(path + "/at", "painting '" + e.id + "' overlaps door '" + door.id + "'");
         }

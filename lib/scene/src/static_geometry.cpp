@@ -4,8 +4,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "floor_plan.h"
 #include "scene_internal.h"
+#include "synmov/base/geometry2d.h"
+#include "synmov/scene/plan_layout.h"
 
 namespace synmov {
 
@@ -97,14 +98,6 @@ void emit_prism(const std::vector<glm::dvec2>& f, double z0, double z1, Sink&& s
       [z1](std::size_t) { return z1; });
 }
 
-// Footprint of a rectangle centred at c with axes u (unit) and left(u): along [a0, a1],
-// across [b0, b1]; counter-clockwise (corners 0-1 along +u at b0, 2-3 back along -u at b1).
-std::vector<glm::dvec2> rect(const glm::dvec2& c, const glm::dvec2& u, double a0, double a1,
-                             double b0, double b1) {
-  const glm::dvec2 v(-u.y, u.x);
-  return {c + a0 * u + b0 * v, c + a1 * u + b0 * v, c + a1 * u + b1 * v, c + a0 * u + b1 * v};
-}
-
 // Procedural painting: a background and 3 to 8 coloured rectangles and discs, a pure function
 // of (scene seed, exhibit id).
 Image<std::uint8_t> painting_texture(std::uint64_t seed, const std::string& id) {
@@ -144,11 +137,14 @@ class Builder {
       ceiling_mat_.push_back(material(r.ceiling_albedo));
     }
     for (const Room& r : plan_.rooms) add_floor_and_ceiling(r, &r - plan_.rooms.data());
-    const plan::WallLayout layout = plan::wall_layout(plan_, kOnWallTolerance);
-    for (std::size_t n = 0; n < layout.pieces.size(); ++n) add_wall(layout.pieces[n], n);
+    const PlanLayout layout = plan_layout(s_);
+    for (std::size_t n = 0; n < layout.walls.size(); ++n) add_wall(layout.walls[n], n, layout);
     for (std::size_t k = 0; k < layout.pillars.size(); ++k)
-      add_pillar(layout.pillars[k], k, layout.pieces);
-    for (const Exhibit& e : s_.exhibits) add_exhibit(e);
+      add_pillar(layout.pillars[k], k, layout.walls);
+    std::size_t next_pedestal = 0;
+    for (const Exhibit& e : s_.exhibits)
+      add_exhibit(e,
+                  e.kind == ExhibitKind::Pedestal ? &layout.pedestals[next_pedestal++] : nullptr);
     return std::move(g_);
   }
 
@@ -179,7 +175,7 @@ class Builder {
   }
 
   void add_floor_and_ceiling(const Room& r, std::ptrdiff_t ri) {
-    const auto tris = plan::triangulate(r.polygon);
+    const auto tris = triangulate(r.polygon);
     const float H = float(plan_.wall_height);
     for (int ceiling = 0; ceiling < 2; ++ceiling) {
       const std::string name = "room/" + r.id + (ceiling ? "/ceiling" : "/floor");
@@ -210,7 +206,7 @@ class Builder {
     return exterior_mat_;
   }
 
-  void add_wall(const plan::WallPiece& w, std::size_t n) {
+  void add_wall(const WallPiece& w, std::size_t n, const PlanLayout& layout) {
     const double t = plan_.wall_thickness, H = plan_.wall_height;
     const glm::dvec2 d = w.b - w.a;
     const glm::dvec2 u = d / glm::length(d), left(-u.y, u.x);
@@ -238,9 +234,8 @@ class Builder {
     };
     double cur_l = w.a_left, cur_r = w.a_right, cur_top = H;
     for (int di : w.doors) {
-      const Door& door = plan_.doors[di];
-      const double s = plan::along(door.at, w.a, w.b);
-      const double lo = s - 0.5 * door.width, hi = s + 0.5 * door.width;
+      const DoorOpening& door = layout.doors[di];
+      const double lo = door.along - 0.5 * door.width, hi = door.along + 0.5 * door.width;
       // Jamb to jamb is the opening [lo, hi]; the lintel above it has no end faces (the jambs'
       // faces continue there). No lintel when the door is as tall as the wall.
       solid(cur_l, cur_r, lo, lo, 0.0, H, cur_top, door.height);
@@ -255,28 +250,27 @@ class Builder {
     push(other_faces, name, w.left_room >= 0 ? left_mat : right_mat, id);
   }
 
-  void add_pillar(const glm::dvec2& c, std::size_t k, const std::vector<plan::WallPiece>& pieces) {
+  void add_pillar(const glm::dvec2& c, std::size_t k, const std::vector<WallPiece>& pieces) {
     int room = -1;
-    for (const plan::WallPiece& w : pieces)
+    for (const WallPiece& w : pieces)
       if (room < 0 && (w.a == c || w.b == c)) room = w.left_room >= 0 ? w.left_room : w.right_room;
     const std::string name = "wall/junction/" + std::to_string(k);
     MeshBuilder mb;
-    emit_prism(plan::pillar_polygon(c, plan_.wall_thickness), 0.0, plan_.wall_height,
+    emit_prism(pillar_polygon(c, plan_.wall_thickness), 0.0, plan_.wall_height,
                [&](int) -> MeshBuilder& { return mb; });
     push(mb, name, wall_material(room), object(name));
   }
 
-  void add_exhibit(const Exhibit& e) {
+  // `footprint` is the pedestal's footprint from the plan layout (null for a painting).
+  void add_exhibit(const Exhibit& e, const PedestalFootprint* footprint) {
     const std::string name = "exhibit/" + e.id;
     const std::uint16_t id = object(name);
     int room = 0;
     for (std::size_t i = 0; i < plan_.rooms.size(); ++i)
       if (plan_.rooms[i].id == e.room) room = int(i);
     if (e.kind == ExhibitKind::Pedestal) {
-      const glm::dvec2 u(std::cos(e.yaw), std::sin(e.yaw));
       MeshBuilder mb;
-      emit_prism(rect(e.at, u, -0.5 * e.size.x, 0.5 * e.size.x, -0.5 * e.size.y, 0.5 * e.size.y),
-                 0.0, e.height, [&](int) -> MeshBuilder& { return mb; });
+      emit_prism(footprint->corners, 0.0, e.height, [&](int) -> MeshBuilder& { return mb; });
       push(mb, name, material(e.albedo), id);
       return;
     }
@@ -291,8 +285,8 @@ class Builder {
       }
     const glm::dvec2 u = glm::normalize(b - a);  // the room is left of a->b
     const double half_t = 0.5 * plan_.wall_thickness;
-    const auto f = rect(a + u * plan::along(e.at, a, b), u, -0.5 * e.size.x, 0.5 * e.size.x, half_t,
-                        half_t + kPaintingThickness);
+    const auto f = geo::box(a + u * geo::along(e.at, a, b), u, -0.5 * e.size.x, 0.5 * e.size.x,
+                            half_t, half_t + kPaintingThickness);
     MeshBuilder frame, canvas;
     // Side 2 faces into the room. Its corners run from +w/2 to -w/2 along u, which is left to
     // right for a viewer facing the wall; v = 0 at the top (texture row 0).

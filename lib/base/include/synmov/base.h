@@ -5,5 +5,6 @@
 
 #include "synmov/base/detmath.h"
 #include "synmov/base/error.h"
+#include "synmov/base/geometry2d.h"
 #include "synmov/base/image.h"
 #include "synmov/base/random.h"

@@ -6,4 +6,5 @@
 #include "synmov/scene/camera.h"
 #include "synmov/scene/loader.h"
 #include "synmov/scene/model.h"
+#include "synmov/scene/plan_layout.h"
 #include "synmov/scene/static_geometry.h"
