@@ -2,6 +2,7 @@
 // (synmov/base/geometry2d.h), through their public headers.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -201,5 +202,148 @@ TEST_SUITE("lib") {
     CHECK(synmov::geo::signed_area(oct) > 0);
     // Its inscribed circle is half a wall thickness.
     CHECK(synmov::geo::distance_to_boundary({0, 0}, oct) == doctest::Approx(0.1));
+  }
+
+  TEST_CASE("the museum's door openings join the rooms they lie between") {
+    const synmov::Scene m = synmov::builtin_museum();
+    const synmov::PlanLayout layout = synmov::plan_layout(m);
+    REQUIRE(layout.doors.size() == m.plan.doors.size());
+    auto room_id = [&](int r) { return m.plan.rooms[std::size_t(r)].id; };
+    for (std::size_t d = 0; d < layout.doors.size(); ++d) {
+      const synmov::DoorOpening& o = layout.doors[d];
+      const synmov::Door& door = m.plan.doors[d];
+      CAPTURE(door.id);
+      REQUIRE_FALSE(o.edges.empty());
+      CHECK(o.exterior == (o.rooms.size() == 1));
+      CHECK(o.width == door.width);
+      CHECK(o.height == door.height);
+      // The inward normal points into rooms[0]; the other side is outside or the other room.
+      const dvec2 in = door.at + 0.3 * o.inward, out = door.at - 0.3 * o.inward;
+      CHECK(synmov::geo::point_in_polygon(in, m.plan.rooms[std::size_t(o.rooms[0])].polygon));
+      CHECK_FALSE(
+          synmov::geo::point_in_polygon(out, m.plan.rooms[std::size_t(o.rooms[0])].polygon));
+      if (!o.exterior)
+        CHECK(synmov::geo::point_in_polygon(out, m.plan.rooms[std::size_t(o.rooms[1])].polygon));
+      CHECK(std::abs(synmov::geo::dot(o.u, o.inward)) < 1e-15);
+      // Each cut edge holds the centre at its position along it, and the wall piece does too.
+      for (const synmov::EdgeCut& c : o.edges) {
+        const auto& poly = m.plan.rooms[std::size_t(c.room)].polygon;
+        const dvec2 a = poly[c.edge], b = poly[(c.edge + 1) % poly.size()];
+        CHECK(glm::length(a + glm::normalize(b - a) * c.s - door.at) < 1e-12);
+      }
+      REQUIRE(o.piece >= 0);
+      const synmov::WallPiece& w = layout.walls[std::size_t(o.piece)];
+      CHECK(std::find(w.doors.begin(), w.doors.end(), int(d)) != w.doors.end());
+      CHECK(glm::length(w.a + glm::normalize(w.b - w.a) * o.along - door.at) < 1e-12);
+    }
+    auto opening = [&](const std::string& id) -> const synmov::DoorOpening& {
+      for (std::size_t d = 0; d < m.plan.doors.size(); ++d)
+        if (m.plan.doors[d].id == id) return layout.doors[d];
+      FAIL("no door " << id);
+      return layout.doors[0];
+    };
+    const synmov::DoorOpening& main = opening("main_entrance");
+    CHECK(main.exterior);
+    REQUIRE(main.rooms.size() == 1);
+    CHECK(room_id(main.rooms[0]) == "entrance");
+    CHECK(main.inward == dvec2(0, 1));  // the entrance lies north of its south wall
+    const synmov::DoorOpening& er = opening("entrance_renaissance");
+    CHECK_FALSE(er.exterior);
+    REQUIRE(er.rooms.size() == 2);
+    CHECK(room_id(er.rooms[0]) == "entrance");
+    CHECK(room_id(er.rooms[1]) == "renaissance");
+    CHECK(er.inward == dvec2(-1, 0));  // into the entrance, west of x = 10
+    CHECK(opening("east_exit").exterior);
+    // Pedestal footprints: one per pedestal, in exhibit order, centred on it.
+    std::size_t pedestals = 0;
+    for (const synmov::Exhibit& e : m.exhibits)
+      pedestals += e.kind == synmov::ExhibitKind::Pedestal;
+    REQUIRE(layout.pedestals.size() == pedestals);
+    for (const synmov::PedestalFootprint& f : layout.pedestals) {
+      const synmov::Exhibit& e = m.exhibits[std::size_t(f.exhibit)];
+      CHECK(e.kind == synmov::ExhibitKind::Pedestal);
+      REQUIRE(f.corners.size() == 4);
+      CHECK(synmov::geo::signed_area(f.corners) == doctest::Approx(e.size.x * e.size.y));
+      CHECK(glm::length(0.25 * (f.corners[0] + f.corners[1] + f.corners[2] + f.corners[3]) - e.at) <
+            1e-12);
+    }
+  }
+
+  TEST_CASE("a door off every wall is on no edge and refused with its JSON path") {
+    synmov::Scene m = synmov::builtin_museum();
+    m.plan.doors[2].at = {5, 7.5};  // half a metre inside the entrance hall
+    const synmov::PlanLayout layout = synmov::plan_layout(m);
+    CHECK(layout.doors[2].edges.empty());
+    CHECK(layout.doors[2].rooms.empty());
+    CHECK(layout.doors[2].piece == -1);
+    try {
+      (void)synmov::build_static_geometry(m);
+      FAIL("a door off every wall was accepted");
+    } catch (const synmov::SceneError& e) {
+      CHECK(e.json_path() == "/floor_plan/doors/2/at");
+      CHECK(e.reason().find("not on any wall") != std::string::npos);
+    }
+    // Within the tolerance of its wall it is on it.
+    m.plan.doors[2].at = {5, 8 - 0.5 * synmov::kOnWallTolerance};
+    CHECK(synmov::plan_layout(m).doors[2].edges.size() == 2);
+  }
+
+  TEST_CASE("geometry kit: degenerate segments") {
+    using namespace synmov::geo;
+    const dvec2 a{1, 1};
+    double t = -1;
+    CHECK(closest_on_segment({3, 4}, a, a, &t) == a);
+    CHECK(t == 0);
+    CHECK(point_segment_distance({4, 5}, a, a) == 5);
+    CHECK(along({4, 5}, a, a) == 0);
+    // A point segment meets a segment through it, and nothing else.
+    CHECK(segments_intersect(a, a, {0, 0}, {2, 2}));
+    CHECK_FALSE(segments_intersect(a, a, {0, 1.5}, {2, 1.5}));
+    CHECK(segment_segment_distance(a, a, {0, 2}, {2, 2}) == 1);
+    CHECK(segment_segment_distance({0, 2}, {2, 2}, a, a) == 1);
+    // Touching, collinear overlap, parallel and proper crossing.
+    CHECK(segments_intersect({0, 0}, {1, 0}, {1, 0}, {2, 5}));
+    CHECK_FALSE(segments_cross({0, 0}, {1, 0}, {1, 0}, {2, 5}));
+    CHECK(segments_intersect({0, 0}, {2, 0}, {1, 0}, {3, 0}));
+    CHECK_FALSE(segments_intersect({0, 0}, {2, 0}, {0, 1}, {2, 1}));
+    CHECK(segments_cross({0, 0}, {2, 2}, {0, 2}, {2, 0}));
+    CHECK(segment_segment_distance({0, 0}, {2, 0}, {0, 1}, {2, 1}) == 1);
+    // A zero-area polygon has no inside and zero area; a box from a zero axis collapses.
+    const std::vector<dvec2> flat{{0, 0}, {1, 0}, {2, 0}};
+    CHECK(signed_area(flat) == 0);
+    CHECK_FALSE(point_in_polygon({1, 0}, flat));
+    const auto b = box({0, 0}, {1, 0}, -1, 1, -0.5, 0.5);
+    CHECK(signed_area(b) == 2);
+    CHECK(inside_convex({1, 0.5}, b));  // on a corner: closed
+    CHECK_FALSE(inside_convex_grown({1, 0.5}, b, -1e-9));
+    CHECK(point_convex_distance({3, 0}, b) == 2);
+    CHECK(closest_point_convex({3, 0}, b) == dvec2(1, 0));
+    CHECK(segment_convex_distance({-3, 0}, {3, 0}, b) == 0);  // passes through
+    CHECK(segment_hits_convex(b, {-3, 0}, {3, 0}, 0.0));
+    CHECK_FALSE(segment_hits_convex(b, {-3, 0.5}, {3, 0.5}, 0.0));  // slides along an edge
+    CHECK(convex_overlap(b, box({1.5, 0}, {1, 0}, -1, 1, -0.5, 0.5), 0.0));
+    CHECK_FALSE(convex_overlap(b, box({2, 0}, {1, 0}, -1, 1, -0.5, 0.5), 0.0));  // touching
+  }
+
+  TEST_CASE("geometry kit: NaN gives no contact and a NaN distance, never a crash") {
+    using namespace synmov::geo;
+    const double nan = std::nan("");
+    const dvec2 p{nan, 0};
+    CHECK(std::isnan(point_segment_distance(p, {0, 0}, {1, 0})));
+    // A segment with a NaN end has no positive length: it is its first end.
+    CHECK(point_segment_distance({0, 0}, {0, 0}, {nan, 1}) == 0);
+    CHECK_FALSE(segments_intersect(p, {1, 1}, {0, 0}, {1, 0}));
+    CHECK_FALSE(segments_cross(p, {1, 1}, {0, 0}, {1, 0}));
+    const std::vector<dvec2> sq{{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+    CHECK_FALSE(point_in_polygon(p, sq));
+    CHECK_FALSE(point_in_polygon({0.5, nan}, sq));
+    // The convex tests reject only on a failed comparison, so a NaN point passes them
+    // (documented; callers never hold NaN positions, and validation refuses NaN input).
+    CHECK(inside_convex(p, sq));
+    CHECK(point_convex_distance(p, sq) == 0);
+    // A plan door at NaN lies on no wall.
+    synmov::Scene m = synmov::builtin_museum();
+    m.plan.doors[0].at = p;
+    CHECK(synmov::plan_layout(m).doors[0].edges.empty());
   }
 }

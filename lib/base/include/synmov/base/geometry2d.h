@@ -136,7 +136,8 @@ inline double distance_to_boundary(const glm::dvec2& p, const std::vector<glm::d
   return d;
 }
 
-/// p inside or on a counter-clockwise convex polygon.
+/// p inside or on a counter-clockwise convex polygon. Rejects only on a failed comparison, so a
+/// NaN point counts as inside (the crowd never holds one; validation refuses NaN input).
 inline bool inside_convex(const glm::dvec2& p, const std::vector<glm::dvec2>& poly) {
   for (std::size_t i = 0; i < poly.size(); ++i)
     if (orient(poly[i], poly[(i + 1) % poly.size()], p) < 0) return false;
