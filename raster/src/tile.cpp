@@ -2,7 +2,16 @@
 // 24-bit depth test (visibility only: the winning triangle per pixel), then resolve the
 // requested channels once per pixel (deferred shading: cost independent of overdraw).
 // One thread owns a tile and writes only that tile's pixels of the outputs.
+//
+// The AVX2/FMA kernels exist only where x86 intrinsics do (SYNMOV_X86_KERNELS); elsewhere
+// (aarch64, ...) the scalar loops run alone, which give the same bits: each kernel below does
+// the scalar loop's IEEE operations in the same order.
+#if defined(__x86_64__) || defined(__i386__)
+#define SYNMOV_X86_KERNELS 1
 #include <immintrin.h>
+#else
+#define SYNMOV_X86_KERNELS 0
+#endif
 
 #include <cmath>
 #include <cstring>
@@ -78,6 +87,7 @@ inline float dot3(const float* a, const float* b) {
   }
 }
 
+#if SYNMOV_X86_KERNELS
 // The same as irradiance() for 8 pixels (structure of arrays; `shadowed` per pixel as there, or
 // null for none), lane by lane the same IEEE operations in the same order, so the same bits (a
 // shadowed lane keeps its previous sum, as the scalar loop's `continue` does): (x*x + y*y) + z*z,
@@ -142,6 +152,7 @@ inline float dot3(const float* a, const float* b) {
   }
   return k;
 }
+#endif  // SYNMOV_X86_KERNELS
 
 // albedo (times the nearest texel, repeat wrap) * irradiance, clamped, sRGB-encoded.
 [[gnu::always_inline]] inline void colour(const DrawList& list, const Material& m, float u, float v,
@@ -169,6 +180,7 @@ inline float dot3(const float* a, const float* b) {
   }
 }
 
+#if SYNMOV_X86_KERNELS
 // Depth test of pixels [xa, xb] of one row, 8 at a time: the same operations as the scalar loop
 // (two fused multiply-adds, min 1, max 0, multiply by 16777215, cvtps2dq rounding half to even
 // in the default mode, signed compare: all values are below 2^24), so the same bits.
@@ -226,6 +238,7 @@ inline float dot3(const float* a, const float* b) {
   }
   return px;
 }
+#endif  // SYNMOV_X86_KERNELS
 
 // ceil(n / d) and floor(n / d) for 0 <= n < 2^46, 0 < d < 2^31, as the exact integer
 // quotients but through a double division (a 64-bit idiv costs several times more): the double
@@ -353,7 +366,9 @@ template <bool kAvx2>
         const std::uint32_t* zrow = &s.z[row];
         std::int32_t* srow = &s.stencil[row];
         int px = xa;
+#if SYNMOV_X86_KERNELS
         if constexpr (kAvx2) px = stencil_span_avx2(t.z, fy, px, xb, delta, zrow, srow);
+#endif
         for (; px <= xb; ++px) {
           const std::uint32_t z24 =
               depth24_from_float(std::fma(t.z.dady, fy, std::fma(t.z.dadx, float(px), t.z.a0)));
@@ -400,7 +415,9 @@ template <bool kCoverage, bool kAvx2>
         std::uint32_t* zrow = &s.z[row];
         std::uint32_t* idrow = &s.id[row];
         int px = xa;
+#if SYNMOV_X86_KERNELS
         if constexpr (kAvx2) px = depth_span_avx2(t.z, fy, xa, xb, id, zrow, idrow);
+#endif
         for (; px <= xb; ++px) {
           const std::uint32_t z24 =
               depth24_from_float(std::fma(t.z.dady, fy, std::fma(t.z.dadx, float(px), t.z.a0)));
@@ -472,9 +489,11 @@ template <bool kCoverage, bool kAvx2>
   }
   if (n_shade == 0) return;
   int done = 0;
+#if SYNMOV_X86_KERNELS
   if constexpr (kAvx2)
     done = irradiance_avx2(list, s.sh[0], s.sh[1], s.sh[2], s.sh[3], s.sh[4], s.sh[5], n_shade,
                            s.irr[0], s.irr[1], s.irr[2], shadows ? s.shadowed : nullptr);
+#endif
   for (int q = done; q < n_shade; ++q) {
     const float p[3] = {s.sh[0][q], s.sh[1][q], s.sh[2][q]};
     const float n[3] = {s.sh[3][q], s.sh[4][q], s.sh[5][q]};
@@ -488,6 +507,7 @@ template <bool kCoverage, bool kAvx2>
   }
 }
 
+#if SYNMOV_X86_KERNELS
 [[gnu::target("avx2,fma")]] void tile_fma(const FrameContext& f, int tile, int tx, int ty,
                                           TileScratch& s) {
   if (f.coverage)
@@ -496,6 +516,8 @@ template <bool kCoverage, bool kAvx2>
     tile_impl<false, true>(f, tile, tx, ty, s);
 }
 
+#endif  // SYNMOV_X86_KERNELS
+
 void tile_generic(const FrameContext& f, int tile, int tx, int ty, TileScratch& s) {
   if (f.coverage)
     tile_impl<true, false>(f, tile, tx, ty, s);
@@ -503,18 +525,23 @@ void tile_generic(const FrameContext& f, int tile, int tx, int ty, TileScratch& 
     tile_impl<false, false>(f, tile, tx, ty, s);
 }
 
+#if SYNMOV_X86_KERNELS
 bool cpu_has_fma() {
   static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
   return has;
 }
+#endif  // SYNMOV_X86_KERNELS
 
 }  // namespace
 
 void process_tile(const FrameContext& frame, int tile, int tx, int ty, TileScratch& scratch) {
-  if (frame.use_simd && cpu_has_fma())
+#if SYNMOV_X86_KERNELS
+  if (frame.use_simd && cpu_has_fma()) {
     tile_fma(frame, tile, tx, ty, scratch);
-  else
-    tile_generic(frame, tile, tx, ty, scratch);
+    return;
+  }
+#endif
+  tile_generic(frame, tile, tx, ty, scratch);
 }
 
 }  // namespace synmov::raster
