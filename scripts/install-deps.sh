@@ -3,7 +3,8 @@
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config ninja-build clang libclang-rt-14-dev clang-format
       libglm-dev libopenimageio-dev doctest-dev nlohmann-json3-dev
-      libosmesa6-dev libembree-dev libssl-dev)
+      libosmesa6-dev libembree-dev libssl-dev
+      qemu-user openimageio-tools)  # tests/repro/qemu_repro.sh: qemu-x86_64, iinfo
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
