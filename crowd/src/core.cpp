@@ -354,9 +354,60 @@ std::string CrowdCore::state_hash() const {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The per-agent kernel: reads only `a` (frozen), writes slot i of `n`.
+// The per-agent kernel: reads only `a` (frozen), writes slot i of `n`. One agent's substep is a
+// sequence of named phases (as RVO2's Agent: computeNeighbors, computeNewVelocity, update):
+//
+//   neighbours     the most pressing people and the nearest group mates      -> Scratch
+//   leader_target  the newest leader position on the trail the agent can see -> AgentWork
+//   people_forces  E_C of people, the contacts that limit the move, relax    -> AgentWork
+//   wall_forces    E_C of walls and pedestals (a ray fan)                    -> AgentWork
+//   drive_forces   E_L (leader), E_F and E_V (group mates), E_I (interest)    -> AgentWork
+//   integrate      caps and the paper's integrator, cut by the contact limits -> AgentWork
+//   swept_clip     the swept check against obstacles, and the step's chord   -> AgentWork
+//   commit         the heading, then slot i of `n`
+//
+// Every phase reads the frozen state and what the phases before it wrote; only commit writes
+// slot i of `n` (the contact flags excepted, set where the contact arises). The forces add up
+// in one order (people, walls, leader, mates, interest), the same every run.
+
+// One agent's working state through the phases of one substep.
+struct AgentWork {
+  glm::dvec2 p, v;         // frozen position (m) and velocity (m/s)
+  std::uint32_t rays = 0;  // rays cast
+  // leader_target
+  std::uint64_t seq = 0;   // the trail position aimed at
+  glm::dvec2 target{0.0};  // where E_L pulls, m
+  // people_forces, wall_forces, drive_forces
+  glm::dvec2 F{0.0};        // -grad E, m/s^2 (capped by integrate)
+  glm::dvec2 relax{0.0};    // overlap relaxation, m
+  glm::dvec2 impulse{0.0};  // inelastic contact change of velocity, m/s
+  bool blocked = false;     // touching someone between the agent and its target
+  bool oncoming = false;    // ... who walks towards the agent
+  // Contacts that limit this substep's move: unit direction towards the person and how far
+  // the move may go along it (the gap plus what that person's own motion clears), m.
+  glm::dvec2 limit_n[kMaxSelected];
+  double limit_s[kMaxSelected];
+  int limits = 0;
+  // integrate, swept_clip
+  glm::dvec2 x1{0.0}, v1{0.0};  // position and velocity at the end of the substep
+};
+
+// The per-agent constants of the neighbour search.
+struct NeighbourQuery {
+  double px, py, vx, vy;  // the agent's frozen position (m) and velocity (m/s)
+  std::uint32_t self;     // its index
+  int group;
+  bool flocking;       // mates are searched
+  glm::dvec2 fwd;      // unit heading (flocking only), for the field of view
+  double nr2, fr2;     // neighbour_range^2, flock_range^2, m^2
+  double closing_max;  // closing speed bound of any pair with this agent, m/s
+  double key_cutoff;   // alpha = 0 beyond this time to impact, s
+  double two_r, r2x4;  // 2r (m), 4r^2 (m^2)
+  double block2;       // (2r + kBlockGap)^2, enlarged (see neighbours), m^2
+};
 
 struct StepKernel {
+  using Scratch = CrowdCore::Impl::Scratch;
   const CrowdCore& core;
   const CrowdCore::Impl& impl;
   const CrowdParams& P;
@@ -370,8 +421,7 @@ struct StepKernel {
   const std::vector<double>& step_x0;  // positions at the start of the step
   const std::vector<double>& step_y0;
 
-  bool visible(glm::dvec2 from, glm::dvec2 to, std::uint32_t& rays,
-               CrowdCore::Impl::Scratch& s) const {
+  bool visible(glm::dvec2 from, glm::dvec2 to, std::uint32_t& rays, Scratch& s) const {
     ++rays;
     if (P.profile_embree) {
       const auto t0 = std::chrono::steady_clock::now();
@@ -384,161 +434,192 @@ struct StepKernel {
     return !core.rays().occluded(glm::dvec3(from, P.eye_height), glm::dvec3(to, P.eye_height));
   }
 
-  void run(std::size_t i, CrowdCore::Impl::Scratch& s,
-           const std::vector<std::uint8_t>& active) const {
+  void run(std::size_t i, Scratch& s, const std::vector<std::uint8_t>& active) const {
     // Copy the frozen slot; inactive agents are carried over unchanged.
-    const glm::dvec2 p(a.x[i], a.y[i]), v(a.vx[i], a.vy[i]);
     n.x[i] = a.x[i], n.y[i] = a.y[i], n.vx[i] = a.vx[i], n.vy[i] = a.vy[i];
     n.heading[i] = a.heading[i], n.ax[i] = 0, n.ay[i] = 0, n.trail_seq[i] = a.trail_seq[i];
     // Contact flags and ray counts add up over the substeps of a step.
     n.contact[i] = first ? 0 : a.contact[i], n.rays[i] = first ? 0 : a.rays[i];
     if (!active[i]) return;
-    const double r = P.radius;
-    std::uint32_t rays = 0;
-    glm::dvec2 F(0.0), relax(0.0), impulse(0.0), avoid(0.0);
+    AgentWork w;
+    w.p = glm::dvec2(a.x[i], a.y[i]);
+    w.v = glm::dvec2(a.vx[i], a.vy[i]);
+    neighbours(i, w, s);
+    leader_target(i, w, s);
+    people_forces(i, w, s);
+    wall_forces(i, w, s);
+    drive_forces(i, w, s);
+    integrate(i, w);
+    swept_clip(i, w);
+    commit(i, w);
+  }
 
-    // The max_neighbours most pressing people within neighbour_range (see the priority below),
-    // and the nearest max_mates group mates within flock_range and the field of view, each
-    // ordered by (key, index) by bounded insertion, so the order never depends on the grid's
-    // scan order.
-    const int g = a.group[i];
-    const double nr2 = P.neighbour_range * P.neighbour_range;
-    const double fr2 = P.flock_range * P.flock_range;
-    const bool flocking = P.max_mates > 0 && (P.flock_gain > 0 || P.match_gain > 0);
-    const glm::dvec2 fwd =
-        flocking ? glm::dvec2(det::cos(a.heading[i]), det::sin(a.heading[i])) : glm::dvec2(0.0);
-    Nearest& people = s.people;
-    Nearest& mates = s.mates;
-    people.reset(P.max_neighbours);
-    people.hash_ties = true;
-    mates.reset(flocking ? P.max_mates : 0);
-    const double nr = P.neighbour_range, fr = P.flock_range;
-    // Closing speed bound of any pair with this agent: its speed plus the fastest agent's.
-    const double closing_max = std::sqrt(v.x * v.x + v.y * v.y) + impl.max_frozen_speed;
-    const double key_cutoff = kAlphaCutoff * P.collision_tau;  // alpha = 0 beyond, s
-    const double two_r = 2 * r, r2x4 = 4 * r * r;
-    // (2r + kBlockGap)^2, enlarged so that d2 > block2 implies gap >= kBlockGap, m^2.
-    const double block2 = (two_r + kBlockGap) * (two_r + kBlockGap) * (1 + kKeyBoundMargin);
-    // A ring whose agents are all at least L away can still matter only if L is within a
-    // range and a candidate there could be offered and beat a full selection's worst key:
-    // people's keys are >= (L - 2r) / closing_max, mates' are >= L^2.
-    auto stop = [&](double L) {
-      bool need_people = L <= nr;
-      if (need_people && !P.exhaustive_neighbour_search && L >= two_r + kBlockGap) {
-        const double bound = (L - two_r) / closing_max * (1 - kKeyBoundMargin);
-        need_people = !(bound > key_cutoff) && !(people.full() && bound > people.worst());
-      }
-      const bool need_mates =
-          flocking && L <= fr &&
-          (P.exhaustive_neighbour_search || !(mates.full() && L * L > mates.worst()));
-      return !need_people && !need_mates;
-    };
-    const double *qx = impl.cx.data(), *qy = impl.cy.data(), *qvx = impl.cvx.data(),
-                 *qvy = impl.cvy.data();
-    const std::uint32_t* qj = impl.cell_items.data();
-    const std::int32_t* qg = impl.cgroup.data();
-    const std::uint32_t* start = impl.cell_start.data();
-    const std::int64_t ncx = impl.ncx, ncy = impl.ncy;
-    const std::int64_t cx = floor_to_int((p.x - impl.gx0) / impl.cell);
-    const std::int64_t cy = floor_to_int((p.y - impl.gy0) / impl.cell);
-    const double px = p.x, py = p.y, vx = v.x, vy = v.y;
-    const std::uint32_t self = std::uint32_t(i);
+  // Phase neighbours. Reads the frozen grid (impl's cell-ordered copies) and a.group[i],
+  // a.heading[i]; writes s.people (the max_neighbours most pressing people within
+  // neighbour_range, see the priority in scan_block; aux: centre distance), s.mates (the nearest
+  // max_mates group mates within flock_range and the field of view) and s.candidates. Both are
+  // ordered by (key, tie, index) by bounded insertion, so the order never depends on the
+  // grid's scan order.
+  [[gnu::always_inline]] void neighbours(std::size_t i, const AgentWork& w, Scratch& s) const {
+    const double r = P.radius;
+    NeighbourQuery q;
+    q.px = w.p.x, q.py = w.p.y, q.vx = w.v.x, q.vy = w.v.y;
+    q.self = std::uint32_t(i);
+    q.group = a.group[i];
+    q.nr2 = P.neighbour_range * P.neighbour_range;
+    q.fr2 = P.flock_range * P.flock_range;
+    q.flocking = P.max_mates > 0 && (P.flock_gain > 0 || P.match_gain > 0);
+    q.fwd =
+        q.flocking ? glm::dvec2(det::cos(a.heading[i]), det::sin(a.heading[i])) : glm::dvec2(0.0);
+    s.people.reset(P.max_neighbours);
+    s.people.hash_ties = true;
+    s.mates.reset(q.flocking ? P.max_mates : 0);
+    q.closing_max = std::sqrt(w.v.x * w.v.x + w.v.y * w.v.y) + impl.max_frozen_speed;
+    q.key_cutoff = kAlphaCutoff * P.collision_tau;
+    q.two_r = 2 * r, q.r2x4 = 4 * r * r;
+    // Enlarged so that d2 > block2 implies gap >= kBlockGap.
+    q.block2 = (q.two_r + kBlockGap) * (q.two_r + kBlockGap) * (1 + kKeyBoundMargin);
+    const std::int64_t cx = floor_to_int((w.p.x - impl.gx0) / impl.cell);
+    const std::int64_t cy = floor_to_int((w.p.y - impl.gy0) / impl.cell);
     std::uint64_t examined = 0;
-    // Rings of cells around the agent's cell (ring k: the cells at Chebyshev distance k, all at
-    // least (k - 1) cells away), each gathered as runs [k0, k1) of the cell-ordered copies (a
-    // run is a row segment of cells, contiguous in memory), then scanned in one loop.
+    // Rings of cells around the agent's cell, each gathered as runs of the cell-ordered copies,
+    // then scanned a block at a time; the search stops at the first ring that cannot matter.
     for (int ring = 0; ring <= impl.rings; ++ring) {
-      if (ring > 0 && stop((ring - 1) * impl.cell)) break;
+      if (ring > 0 && search_done(q, (ring - 1) * impl.cell, s)) break;
       std::uint32_t run_begin[kMaxRunsPerRing], run_end[kMaxRunsPerRing];
-      int runs = 0;
-      auto add_run = [&](std::int64_t row, std::int64_t xa, std::int64_t xb) {
-        if (row < 0 || row >= ncy) return;
-        xa = std::max<std::int64_t>(xa, 0), xb = std::min<std::int64_t>(xb, ncx - 1);
-        if (xa > xb) return;
-        const std::uint32_t k0 = start[row * ncx + xa], k1 = start[row * ncx + xb + 1];
-        if (k0 < k1) run_begin[runs] = k0, run_end[runs] = k1, ++runs;
-      };
-      if (ring == 0) {
-        add_run(cy, cx, cx);
-      } else {
-        add_run(cy - ring, cx - ring, cx + ring);
-        add_run(cy + ring, cx - ring, cx + ring);
-        for (std::int64_t row = cy - ring + 1; row <= cy + ring - 1; ++row) {
-          add_run(row, cx - ring, cx - ring);
-          add_run(row, cx + ring, cx + ring);
-        }
-      }
-      // Two passes per block of a run: a branch-free pass keeps the slots that can matter
-      // (people within range and overlapping or approaching; mates within range), then the
-      // survivors are ranked. (The conditions are coin flips in a crowd: as branches they would
-      // be mispredicted about half the time.)
-      for (int q = 0; q < runs; ++q)
-        for (std::uint32_t kb = run_begin[q]; kb < run_end[q]; kb += kScanBlock) {
-          const std::uint32_t ke = std::min<std::uint32_t>(run_end[q], kb + kScanBlock);
-          std::uint32_t pk[kScanBlock], mk[kScanBlock];
-          double pd2[kScanBlock], ptw[kScanBlock];  // d2 and towards of the kept slots
-          int np = 0, nm = 0;
+      const int runs = ring_runs(ring, cx, cy, run_begin, run_end);
+      for (int k = 0; k < runs; ++k)
+        for (std::uint32_t kb = run_begin[k]; kb < run_end[k]; kb += kScanBlock) {
+          const std::uint32_t ke = std::min<std::uint32_t>(run_end[k], kb + kScanBlock);
           examined += ke - kb;
-          // (The agent itself passes, at distance 0: it is skipped below.)
-          for (std::uint32_t k = kb; k < ke; ++k) {
-            const double dx = qx[k] - px, dy = qy[k] - py;
-            const double d2 = dx * dx + dy * dy;
-            const double towards = (qvx[k] - vx) * -dx + (qvy[k] - vy) * -dy;  // closing * dist
-            pk[np] = k, pd2[np] = d2, ptw[np] = towards;
-            np += int((d2 <= nr2) & ((d2 < r2x4) | (towards > 0)));
-          }
-          if (flocking)
-            for (std::uint32_t k = kb; k < ke; ++k) {
-              const double dx = qx[k] - px, dy = qy[k] - py;
-              mk[nm] = k;
-              nm += int((dx * dx + dy * dy <= fr2) & (qg[k] == g) & (qj[k] != self));
-            }
-          for (int t = 0; t < np; ++t) {
-            const std::uint32_t k = pk[t];
-            if (qj[k] == self) continue;
-            const double d2 = pd2[t], towards = ptw[t];
-            // Priority: overlapping people first (deepest first), then by time to impact;
-            // people neither overlapping nor approaching exert no force and are skipped (pass
-            // one), so the max_neighbours slots go to those that matter (a fast approacher
-            // beats a close bystander). Nor are those beyond the alpha cutoff that are not
-            // touching: they exert nothing either. Ties (equal keys) are broken by a hash of
-            // the pair, not by index, so two agents at the same point rank the others
-            // differently and cannot move in lockstep.
-            //
-            // Without a square root first: a candidate not touching (gap >= kBlockGap) whose
-            // key exceeds K (the cutoff, or a full selection's worst if lower) is not wanted.
-            // key > K <=> d2 - K towards > 2r dist; the margins make this test reject only
-            // what the exact test below rejects.
-            if (d2 > block2 && !P.exhaustive_neighbour_search) {
-              const double K = people.full() ? std::min(key_cutoff, people.worst()) : key_cutoff;
-              const double A = d2 - K * towards;
-              if (A > 0 && A * A > r2x4 * d2 * (1 + kKeyBoundMargin)) continue;
-            }
-            const double dist = std::sqrt(d2);
-            const double gap = dist - two_r;
-            const double key = dist == 0 ? -1e300 : (gap < 0 ? gap - 1.0 : gap / (towards / dist));
-            if ((key <= key_cutoff || gap < kBlockGap) && people.wants(key)) {
-              const std::uint32_t j = qj[k];
-              const std::uint32_t lo = std::min(self, j), hi = std::max(self, j);
-              people.offer(key, (std::uint64_t(lo) << 32) | hi, j, dist);
-            }
-          }
-          for (int t = 0; t < nm; ++t) {
-            const std::uint32_t k = mk[t];
-            const double dx = qx[k] - px, dy = qy[k] - py;
-            const double d2 = dx * dx + dy * dy;
-            if (d2 == 0 || dx * fwd.x + dy * fwd.y >= cos_half * std::sqrt(d2))
-              mates.offer(d2, qj[k], qj[k]);
-          }
+          scan_block(q, kb, ke, s);
         }
     }
     examined -= 1;  // the agent itself (always in ring 0)
     s.candidates += examined;
+  }
 
-    // E_L target: the newest remembered leader position this agent can see (the force is
-    // added below, once we know whether people block the way).
-    const auto& trail = core.trail(g);
-    const auto& drive = core.drive(g);
+  // Whether a ring whose agents are all at least L (m) away can be skipped, and the search
+  // end: it can still matter only if L is within a range and a candidate there could be
+  // offered and beat a full selection's worst key: people's keys are >= (L - 2r) /
+  // closing_max, mates' are >= L^2. Reads s.people, s.mates.
+  [[gnu::always_inline]] bool search_done(const NeighbourQuery& q, double L,
+                                          const Scratch& s) const {
+    bool need_people = L <= P.neighbour_range;
+    if (need_people && !P.exhaustive_neighbour_search && L >= q.two_r + kBlockGap) {
+      const double bound = (L - q.two_r) / q.closing_max * (1 - kKeyBoundMargin);
+      need_people = !(bound > q.key_cutoff) && !(s.people.full() && bound > s.people.worst());
+    }
+    const bool need_mates =
+        q.flocking && L <= P.flock_range &&
+        (P.exhaustive_neighbour_search || !(s.mates.full() && L * L > s.mates.worst()));
+    return !need_people && !need_mates;
+  }
+
+  // Ring `ring` around cell (cx, cy), the cells at Chebyshev distance ring (all at least ring -
+  // 1 cells away), as runs [run_begin, run_end) of the cell-ordered copies: a run is a row
+  // segment of cells, contiguous in memory. Returns the number of runs (<= kMaxRunsPerRing).
+  [[gnu::always_inline]] int ring_runs(int ring, std::int64_t cx, std::int64_t cy,
+                                       std::uint32_t* run_begin, std::uint32_t* run_end) const {
+    const std::uint32_t* start = impl.cell_start.data();
+    const std::int64_t ncx = impl.ncx, ncy = impl.ncy;
+    int runs = 0;
+    auto add_run = [&](std::int64_t row, std::int64_t xa, std::int64_t xb) {
+      if (row < 0 || row >= ncy) return;
+      xa = std::max<std::int64_t>(xa, 0), xb = std::min<std::int64_t>(xb, ncx - 1);
+      if (xa > xb) return;
+      const std::uint32_t k0 = start[row * ncx + xa], k1 = start[row * ncx + xb + 1];
+      if (k0 < k1) run_begin[runs] = k0, run_end[runs] = k1, ++runs;
+    };
+    if (ring == 0) {
+      add_run(cy, cx, cx);
+    } else {
+      add_run(cy - ring, cx - ring, cx + ring);
+      add_run(cy + ring, cx - ring, cx + ring);
+      for (std::int64_t row = cy - ring + 1; row <= cy + ring - 1; ++row) {
+        add_run(row, cx - ring, cx - ring);
+        add_run(row, cx + ring, cx + ring);
+      }
+    }
+    return runs;
+  }
+
+  // Slots [kb, ke) of the cell-ordered copies, in two passes: a branch-free pass keeps the
+  // slots that can matter (people within range and overlapping or approaching; mates within
+  // range), then the survivors are ranked into s.people and s.mates. (The conditions are coin
+  // flips in a crowd: as branches they would be mispredicted about half the time.)
+  [[gnu::always_inline]] void scan_block(const NeighbourQuery& q, std::uint32_t kb,
+                                         std::uint32_t ke, Scratch& s) const {
+    const double *qx = impl.cx.data(), *qy = impl.cy.data(), *qvx = impl.cvx.data(),
+                 *qvy = impl.cvy.data();
+    const std::uint32_t* qj = impl.cell_items.data();
+    const std::int32_t* qg = impl.cgroup.data();
+    const double px = q.px, py = q.py, vx = q.vx, vy = q.vy;
+    const std::uint32_t self = q.self;
+    Nearest& people = s.people;
+    Nearest& mates = s.mates;
+    std::uint32_t pk[kScanBlock], mk[kScanBlock];
+    double pd2[kScanBlock], ptw[kScanBlock];  // d2 and towards of the kept slots
+    int np = 0, nm = 0;
+    // (The agent itself passes, at distance 0: it is skipped below.)
+    for (std::uint32_t k = kb; k < ke; ++k) {
+      const double dx = qx[k] - px, dy = qy[k] - py;
+      const double d2 = dx * dx + dy * dy;
+      const double towards = (qvx[k] - vx) * -dx + (qvy[k] - vy) * -dy;  // closing * dist
+      pk[np] = k, pd2[np] = d2, ptw[np] = towards;
+      np += int((d2 <= q.nr2) & ((d2 < q.r2x4) | (towards > 0)));
+    }
+    if (q.flocking)
+      for (std::uint32_t k = kb; k < ke; ++k) {
+        const double dx = qx[k] - px, dy = qy[k] - py;
+        mk[nm] = k;
+        nm += int((dx * dx + dy * dy <= q.fr2) & (qg[k] == q.group) & (qj[k] != self));
+      }
+    for (int t = 0; t < np; ++t) {
+      const std::uint32_t k = pk[t];
+      if (qj[k] == self) continue;
+      const double d2 = pd2[t], towards = ptw[t];
+      // Priority: overlapping people first (deepest first), then by time to impact; people
+      // neither overlapping nor approaching exert no force and are skipped (pass one), so the
+      // max_neighbours slots go to those that matter (a fast approacher beats a close
+      // bystander). Nor are those beyond the alpha cutoff that are not touching: they exert
+      // nothing either. Ties (equal keys) are broken by a hash of the pair, not by index, so
+      // two agents at the same point rank the others differently and cannot move in lockstep.
+      //
+      // Without a square root first: a candidate not touching (gap >= kBlockGap) whose key
+      // exceeds K (the cutoff, or a full selection's worst if lower) is not wanted. key > K
+      // <=> d2 - K towards > 2r dist; the margins make this test reject only what the exact
+      // test below rejects.
+      if (d2 > q.block2 && !P.exhaustive_neighbour_search) {
+        const double K = people.full() ? std::min(q.key_cutoff, people.worst()) : q.key_cutoff;
+        const double A = d2 - K * towards;
+        if (A > 0 && A * A > q.r2x4 * d2 * (1 + kKeyBoundMargin)) continue;
+      }
+      const double dist = std::sqrt(d2);
+      const double gap = dist - q.two_r;
+      const double key = dist == 0 ? -1e300 : (gap < 0 ? gap - 1.0 : gap / (towards / dist));
+      if ((key <= q.key_cutoff || gap < kBlockGap) && people.wants(key)) {
+        const std::uint32_t j = qj[k];
+        const std::uint32_t lo = std::min(self, j), hi = std::max(self, j);
+        people.offer(key, (std::uint64_t(lo) << 32) | hi, j, dist);
+      }
+    }
+    for (int t = 0; t < nm; ++t) {
+      const std::uint32_t k = mk[t];
+      const double dx = qx[k] - px, dy = qy[k] - py;
+      const double d2 = dx * dx + dy * dy;
+      if (d2 == 0 || dx * q.fwd.x + dy * q.fwd.y >= cos_half * std::sqrt(d2))
+        mates.offer(d2, qj[k], qj[k]);
+    }
+  }
+
+  // Phase leader_target (the E_L target; its force is drive_forces'). Reads the group's trail
+  // and drive, a.trail_seq[i], a.ox[i], a.oy[i], w.p, w.v; casts occlusion rays. Writes w.seq
+  // (the newest remembered leader position the agent can see), w.target and w.rays.
+  [[gnu::always_inline]] void leader_target(std::size_t i, AgentWork& w, Scratch& s) const {
+    const glm::dvec2 p = w.p, v = w.v;
+    const auto& trail = core.trail(a.group[i]);
+    const auto& drive = core.drive(a.group[i]);
     std::uint64_t seq = std::clamp(a.trail_seq[i], trail.oldest_seq(), trail.newest_seq());
     const std::uint64_t newest = trail.newest_seq();
     // Bisection (trail_probes rays) between a position kept (seen) and a newer hidden one: the
@@ -547,7 +628,7 @@ struct StepKernel {
       for (int k = 0; k < P.trail_probes; ++k) {
         const std::uint64_t mid = seen + (hidden - seen) / 2;
         if (mid == seen) break;
-        if (visible(p, trail.at(mid), rays, s))
+        if (visible(p, trail.at(mid), w.rays, s))
           seen = mid;
         else
           hidden = mid;
@@ -555,7 +636,7 @@ struct StepKernel {
       return seen;
     };
     if (seq != newest)
-      seq = visible(p, trail.at(newest), rays, s) ? newest : bisect_visible(seq, newest);
+      seq = visible(p, trail.at(newest), w.rays, s) ? newest : bisect_visible(seq, newest);
     // Stuck (slower than heading_speed, target not reached) without having moved the target
     // on: if the target itself is hidden now (the agent was pushed away from the opening it saw
     // it through, and pulls at it through a wall), the most recent remembered position it can
@@ -563,11 +644,11 @@ struct StepKernel {
     // bisect towards the newest visible (trail_probes rays); none visible: keep the memory.
     if (v.x * v.x + v.y * v.y < P.heading_speed * P.heading_speed &&
         seq == std::clamp(a.trail_seq[i], trail.oldest_seq(), newest) &&
-        geo::length(trail.at(seq) - p) > P.trail_reach && !visible(p, trail.at(seq), rays, s)) {
+        geo::length(trail.at(seq) - p) > P.trail_reach && !visible(p, trail.at(seq), w.rays, s)) {
       std::uint64_t hidden = seq, seen = seq, back = 1;
       for (int k = 0; k < kBackProbes && hidden > trail.oldest_seq(); ++k, back *= 2) {
         const std::uint64_t older = hidden - std::min(back, hidden - trail.oldest_seq());
-        if (visible(p, trail.at(older), rays, s)) {
+        if (visible(p, trail.at(older), w.rays, s)) {
           seen = older;
           break;
         }
@@ -576,20 +657,27 @@ struct StepKernel {
       if (seen != seq) seq = bisect_visible(seen, hidden);
     }
     while (seq < newest && geo::length(trail.at(seq) - p) < P.trail_reach) ++seq;
-    glm::dvec2 target = trail.at(seq);
-    if (drive.standing && seq == newest) target += glm::dvec2(a.ox[i], a.oy[i]);
-    const glm::dvec2 to_target = target - p;
-    bool blocked = false, oncoming = false;
-    // Contacts that limit this substep's move: unit direction towards the person and how far
-    // the move may go along it (the gap plus what that person's own motion clears).
-    glm::dvec2 limit_n[kMaxSelected];
-    double limit_s[kMaxSelected];
-    int limits = 0;
-    const double reach_per_step = 2 * P.max_speed * dt;  // largest closing of a pair, m
+    w.seq = seq;
+    w.target = trail.at(seq);
+    if (drive.standing && seq == newest) w.target += glm::dvec2(a.ox[i], a.oy[i]);
+  }
 
-    // E_C, people: discs of radius r. n_o is the contact normal predicted at the time of
-    // impact, tilted to the agent's right of the relative motion (both sides keep right, so
-    // head-on pairs pass instead of pushing each other back).
+  // Phase people_forces (E_C, people: discs of radius r). Reads s.people and those people's
+  // frozen a.x, a.y, a.vx, a.vy, a.id; w.p, w.v, w.target. Writes w.F (contact springs, then
+  // the capped avoidance), w.relax, w.impulse, w.blocked, w.oncoming and the move limits
+  // w.limit_n, w.limit_s, w.limits. n_o is the contact normal predicted at the time of impact,
+  // tilted to the agent's right of the relative motion (both sides keep right, so head-on
+  // pairs pass instead of pushing each other back).
+  [[gnu::always_inline]] void people_forces(std::size_t i, AgentWork& w, const Scratch& s) const {
+    const double r = P.radius;
+    const glm::dvec2 p = w.p, v = w.v;
+    const glm::dvec2 to_target = w.target - p;
+    const double reach_per_step = 2 * P.max_speed * dt;  // largest closing of a pair, m
+    const Nearest& people = s.people;
+    // Accumulated in locals (registers), stored once at the end.
+    glm::dvec2 F = w.F, relax = w.relax, impulse = w.impulse, avoid(0.0);
+    bool blocked = w.blocked, oncoming = w.oncoming;
+    int limits = w.limits;
     for (int q = 0; q < people.n; ++q) {
       const std::uint32_t j = people.j[q];
       const glm::dvec2 pj(a.x[j], a.y[j]), vj(a.vx[j], a.vy[j]);
@@ -607,8 +695,8 @@ struct StepKernel {
       }
       const double gap = dist - 2 * r;
       if (gap < reach_per_step) {
-        limit_n[limits] = -dh;
-        limit_s[limits] = std::max(gap, 0.0) + std::max(0.0, -geo::dot(vj, dh)) * dt;
+        w.limit_n[limits] = -dh;
+        w.limit_s[limits] = std::max(gap, 0.0) + std::max(0.0, -geo::dot(vj, dh)) * dt;
         ++limits;
       }
       // Touching someone who stands between this agent and its target: it stops pushing; if
@@ -624,95 +712,105 @@ struct StepKernel {
         const double closing = -geo::dot(v - vj, dh);
         if (closing > 0) impulse += dh * (0.5 * closing);
       }
-      const glm::dvec2 w = v - vj;
-      const double t_o = dist > 0 ? impact_time(d, dist, w, gap) : impact_time(dh, 1.0, w, gap);
+      const glm::dvec2 u = v - vj;
+      const double t_o = dist > 0 ? impact_time(d, dist, u, gap) : impact_time(dh, 1.0, u, gap);
       const double alpha = strength(t_o, P.collision_gain, P.collision_tau);
       if (alpha > 0) {
-        glm::dvec2 c = d + w * t_o;  // relative position at the predicted impact
+        glm::dvec2 c = d + u * t_o;  // relative position at the predicted impact
         const double cl = geo::length(c);
         glm::dvec2 no = cl > 0 ? c / cl : dh;
-        const double wl = geo::length(w);
-        if (wl > 0) no += glm::dvec2(w.y, -w.x) * (P.pass_right_bias / wl);
+        const double ul = geo::length(u);
+        if (ul > 0) no += glm::dvec2(u.y, -u.x) * (P.pass_right_bias / ul);
         const double nl = geo::length(no);
         if (nl > 0) avoid += no * (alpha / nl);
       }
     }
-
     // The people part of E_C is at most as strong as one obstacle at impact (the paper's
     // "nearest object"): many approaching people do not add up to a shove.
-    {
-      const double al = geo::length(avoid);
-      const double cap = kAvoidCapFactor * P.collision_gain;
-      F += al > cap ? avoid * (cap / al) : avoid;
-    }
+    const double al = geo::length(avoid);
+    const double cap = kAvoidCapFactor * P.collision_gain;
+    F += al > cap ? avoid * (cap / al) : avoid;
+    w.F = F, w.relax = relax, w.impulse = impulse;
+    w.blocked = blocked, w.oncoming = oncoming;
+    w.limits = limits;
+  }
 
-    // E_C, walls and pedestals: a fan of rays at ray_height, cast only when an obstacle is near
-    // (2-D broad phase). n_o is the hit normal, the gap is the perpendicular distance to the hit
-    // plane less r; no force when not closing in on the plane.
-    if (core.obstacles().any_near(p, P.wall_ray_length + r)) {
-      const double sp = geo::length(v);
-      const double base = sp > kFanSpeed ? det::atan2(v.y, v.x) : a.heading[i];
-      glm::dvec2 seen_n[64];
-      double seen_gap[64];
-      int seen = 0;
-      for (int k = 0; k < P.wall_rays; ++k) {
-        const double off =
-            P.wall_rays == 1 ? 0.0 : P.wall_ray_spread * (2.0 * k / (P.wall_rays - 1) - 1.0);
-        const double ang = base + off;
-        const glm::dvec3 dir(det::cos(ang), det::sin(ang), 0.0);
-        // Only obstacles on the body's course count: a side ray is as long as its lateral
-        // offset from the line of motion stays within r + kWallLateralMargin.
-        const double so = std::abs(det::sin(off));
-        const double tmax = so > 0 ? std::min(P.wall_ray_length + r, (r + kWallLateralMargin) / so)
-                                   : P.wall_ray_length + r;
-        ++rays;
-        std::optional<RayHit> hit;
-        if (P.profile_embree) {
-          const auto t0 = std::chrono::steady_clock::now();
-          hit = core.rays().intersect(glm::dvec3(p, P.ray_height), dir, tmax);
-          s.embree_seconds +=
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        } else {
-          hit = core.rays().intersect(glm::dvec3(p, P.ray_height), dir, tmax);
-        }
-        if (!hit) continue;
-        glm::dvec2 nh(hit->normal.x, hit->normal.y);
-        const double nl = geo::length(nh);
-        if (nl < kMinWallNormalXY) continue;
-        nh /= nl;
-        const double perp = hit->distance * std::abs(dir.x * nh.x + dir.y * nh.y);
-        const double gap = perp - r;
-        bool dup = false;
-        for (int q = 0; q < seen; ++q)
-          if (geo::dot(seen_n[q], nh) > kSamePlaneCos &&
-              std::abs(seen_gap[q] - gap) < kSamePlaneGap)
-            dup = true;
-        if (dup) continue;
-        seen_n[seen] = nh;
-        seen_gap[seen] = gap;
-        ++seen;
-        const double t_o = time_to_impact(nh, v, gap);
-        F += nh * collision_strength(t_o, P.collision_gain, P.collision_tau);
+  // Phase wall_forces (E_C, walls and pedestals): a fan of rays at ray_height, cast only when
+  // an obstacle is near (2-D broad phase). n_o is the hit normal, the gap is the perpendicular
+  // distance to the hit plane less r; no force when not closing in on the plane. Reads the
+  // obstacle map, the ray scene, a.heading[i], w.p, w.v; adds to w.F and w.rays.
+  [[gnu::always_inline]] void wall_forces(std::size_t i, AgentWork& w, Scratch& s) const {
+    const double r = P.radius;
+    const glm::dvec2 p = w.p, v = w.v;
+    if (!core.obstacles().any_near(p, P.wall_ray_length + r)) return;
+    const double sp = geo::length(v);
+    const double base = sp > kFanSpeed ? det::atan2(v.y, v.x) : a.heading[i];
+    glm::dvec2 seen_n[64];
+    double seen_gap[64];
+    int seen = 0;
+    for (int k = 0; k < P.wall_rays; ++k) {
+      const double off =
+          P.wall_rays == 1 ? 0.0 : P.wall_ray_spread * (2.0 * k / (P.wall_rays - 1) - 1.0);
+      const double ang = base + off;
+      const glm::dvec3 dir(det::cos(ang), det::sin(ang), 0.0);
+      // Only obstacles on the body's course count: a side ray is as long as its lateral
+      // offset from the line of motion stays within r + kWallLateralMargin.
+      const double so = std::abs(det::sin(off));
+      const double tmax = so > 0 ? std::min(P.wall_ray_length + r, (r + kWallLateralMargin) / so)
+                                 : P.wall_ray_length + r;
+      ++w.rays;
+      std::optional<RayHit> hit;
+      if (P.profile_embree) {
+        const auto t0 = std::chrono::steady_clock::now();
+        hit = core.rays().intersect(glm::dvec3(p, P.ray_height), dir, tmax);
+        s.embree_seconds +=
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      } else {
+        hit = core.rays().intersect(glm::dvec3(p, P.ray_height), dir, tmax);
       }
+      if (!hit) continue;
+      glm::dvec2 nh(hit->normal.x, hit->normal.y);
+      const double nl = geo::length(nh);
+      if (nl < kMinWallNormalXY) continue;
+      nh /= nl;
+      const double perp = hit->distance * std::abs(dir.x * nh.x + dir.y * nh.y);
+      const double gap = perp - r;
+      bool dup = false;
+      for (int q = 0; q < seen; ++q)
+        if (geo::dot(seen_n[q], nh) > kSamePlaneCos && std::abs(seen_gap[q] - gap) < kSamePlaneGap)
+          dup = true;
+      if (dup) continue;
+      seen_n[seen] = nh;
+      seen_gap[seen] = gap;
+      ++seen;
+      const double t_o = time_to_impact(nh, v, gap);
+      w.F += nh * collision_strength(t_o, P.collision_gain, P.collision_tau);
     }
+  }
 
+  // Phase drive_forces: E_L (the pull to w.target, weaker when blocked, with a step aside when
+  // oncoming), E_F and E_V over the visible group mates (s.mates: field of view, then an
+  // occlusion ray each), E_I (the group's dominant interest field, a unit-gradient pull).
+  // Reads a.pref_speed[i], the mates' frozen a.x, a.y, a.vx, a.vy, the group's drive, w.p, w.v,
+  // w.target, w.blocked, w.oncoming; adds to w.F and w.rays.
+  [[gnu::always_inline]] void drive_forces(std::size_t i, AgentWork& w, Scratch& s) const {
+    const glm::dvec2 p = w.p, v = w.v;
     {
-      glm::dvec2 e = target - p;
+      glm::dvec2 e = w.target - p;
       const double el = geo::length(e);
       const double d_sat = a.pref_speed[i] * gamma / delta;  // terminal speed = v_pref
       if (el > d_sat) e *= d_sat / el;
-      F += e * (blocked ? delta * kBlockedPull : delta) - v * gamma;
-      if (oncoming) F += glm::dvec2(e.y, -e.x) * (delta * kSidestepPull);
+      w.F += e * (w.blocked ? delta * kBlockedPull : delta) - v * gamma;
+      if (w.oncoming) w.F += glm::dvec2(e.y, -e.x) * (delta * kSidestepPull);
     }
-
-    // E_F and E_V over visible group mates (field of view, then an occlusion ray).
+    const Nearest& mates = s.mates;
     if (mates.n > 0) {
       glm::dvec2 cm(0.0), vm(0.0);
       int count = 0;
       for (int q = 0; q < mates.n; ++q) {
         const std::uint32_t j = mates.j[q];
         const glm::dvec2 pj(a.x[j], a.y[j]);
-        if (!visible(p, pj, rays, s)) continue;
+        if (!visible(p, pj, w.rays, s)) continue;
         cm += pj;
         vm += glm::dvec2(a.vx[j], a.vy[j]);
         ++count;
@@ -722,19 +820,26 @@ struct StepKernel {
         vm /= double(count);
         const glm::dvec2 e = cm - p;
         const double el = geo::length(e);
-        if (el > P.flock_min_distance) F += e * (P.flock_gain * (el - P.flock_min_distance) / el);
-        F += (vm - v) * psi;
+        if (el > P.flock_min_distance) w.F += e * (P.flock_gain * (el - P.flock_min_distance) / el);
+        w.F += (vm - v) * psi;
       }
     }
-
-    // E_I: the dominant interest field, as a unit-gradient pull.
+    const auto& drive = core.drive(a.group[i]);
     if (drive.interest_gradient && P.interest_gain > 0) {
       const glm::dvec2 gr = drive.interest_gradient(p);
       const double gl = geo::length(gr);
-      if (gl > 0 && std::isfinite(gl)) F += gr * (P.interest_gain / gl);
+      if (gl > 0 && std::isfinite(gl)) w.F += gr * (P.interest_gain / gl);
     }
+  }
 
-    // Caps, then the paper's integrator.
+  // Phase integrate: |F| capped at max_accel (w.F in place), then the paper's integrator x1 = p
+  // + v dt + F dt^2 / 2, v1 = v + F dt; the move cut by the contact limits, the contact
+  // impulse added (contact flag 2), |v1| capped at max_speed, the relaxation (capped, w.relax
+  // in place) added. Reads w.p, w.v, w.limit_*, w.impulse; writes w.x1, w.v1, n.contact[i].
+  [[gnu::always_inline]] void integrate(std::size_t i, AgentWork& w) const {
+    const double r = P.radius;
+    const glm::dvec2 p = w.p, v = w.v;
+    glm::dvec2& F = w.F;
     const double fl = geo::length(F);
     if (!(fl <= P.max_accel))
       F = fl > 0 && std::isfinite(fl) ? F * (P.max_accel / fl) : glm::dvec2(0.0);
@@ -742,40 +847,49 @@ struct StepKernel {
     // Nobody walks into someone: the move's part towards a near person is cut to the gap plus
     // what that person's own motion (frozen velocity) clears, so pushing crowds do not deepen
     // their overlaps. Projections one constraint after another, twice (a jam has several).
-    if (limits > 0) {
+    if (w.limits > 0) {
       glm::dvec2 mv = x1 - p;
       for (int pass = 0; pass < 2; ++pass)
-        for (int q = 0; q < limits; ++q) {
-          const double along = geo::dot(mv, limit_n[q]);
-          if (along > limit_s[q]) mv -= limit_n[q] * (along - limit_s[q]);
+        for (int q = 0; q < w.limits; ++q) {
+          const double along = geo::dot(mv, w.limit_n[q]);
+          if (along > w.limit_s[q]) mv -= w.limit_n[q] * (along - w.limit_s[q]);
         }
       x1 = p + mv;
     }
     glm::dvec2 v1 = v + F * dt;
-    if (impulse.x != 0 || impulse.y != 0) {
-      v1 += impulse;
+    if (w.impulse.x != 0 || w.impulse.y != 0) {
+      v1 += w.impulse;
       n.contact[i] |= 2;
     }
     const double vl = geo::length(v1);
     if (vl > P.max_speed) v1 *= P.max_speed / vl;
+    glm::dvec2& relax = w.relax;
     const double rl = geo::length(relax);
     if (rl > kRelaxMaxOfRadius * r) relax *= kRelaxMaxOfRadius * r / rl;
     x1 += relax;
+    w.x1 = x1;
+    w.v1 = v1;
+  }
 
-    // The swept guarantee.
-    ObstacleMap::Clip clip = core.obstacles().clip_move(p, x1, r, P.wall_epsilon);
+  // Phase swept_clip, the swept guarantee: the move from w.p to w.x1 clipped against the
+  // obstacles (clip_move); on contact no velocity into the obstacle(s) touched (contact flag
+  // 1). Over substeps, the chord from where the step began must stay clear too (a bent path
+  // around a corner can be clear while its chord is not); staying put always is. Reads w.p,
+  // step_x0[i], step_y0[i]; updates w.x1 and w.v1; writes n.contact[i].
+  [[gnu::always_inline]] void swept_clip(std::size_t i, AgentWork& w) const {
+    const double r = P.radius;
+    const glm::dvec2 p = w.p;
+    ObstacleMap::Clip clip = core.obstacles().clip_move(p, w.x1, r, P.wall_epsilon);
     if (clip.contact) {
-      // Inelastic wall contact: no velocity into the obstacle(s) touched; two passes settle a
-      // corner (the second normal's removal may point the velocity into the first again).
+      // Inelastic wall contact: two passes settle a corner (the second normal's removal may
+      // point the velocity into the first again).
       for (int pass = 0; pass < 2; ++pass)
         for (const glm::dvec2& nrm : {clip.normal, clip.normal2}) {
-          const double into = geo::dot(v1, nrm);
-          if (into < 0) v1 -= nrm * into;
+          const double into = geo::dot(w.v1, nrm);
+          if (into < 0) w.v1 -= nrm * into;
         }
       n.contact[i] |= 1;
     }
-    // Over substeps, the chord from where the step began must stay clear too (a bent path
-    // around a corner can be clear while its chord is not); staying put always is.
     if (!first) {
       const glm::dvec2 s0(step_x0[i], step_y0[i]);
       if (clip.position != p &&
@@ -784,8 +898,15 @@ struct StepKernel {
         n.contact[i] |= 1;
       }
     }
+    w.x1 = clip.position;
+  }
 
-    // Heading: along the motion, or towards what a standing agent looks at.
+  // Phase commit: the heading turns (at most turn_rate) along the motion, or towards what a
+  // standing agent looks at; then slot i of `n` gets w's position, velocity, heading, force,
+  // trail position and rays. Reads a.heading[i], the group's drive, w.
+  [[gnu::always_inline]] void commit(std::size_t i, const AgentWork& w) const {
+    const auto& drive = core.drive(a.group[i]);
+    const glm::dvec2 p = w.p, v1 = w.v1;
     double h = a.heading[i];
     double want = h;
     const double sp1 = geo::length(v1);
@@ -796,15 +917,15 @@ struct StepKernel {
     const double turn = std::clamp(wrap_angle(want - h), -P.turn_rate * dt, P.turn_rate * dt);
     h = wrap_angle(h + turn);
 
-    n.x[i] = clip.position.x;
-    n.y[i] = clip.position.y;
+    n.x[i] = w.x1.x;
+    n.y[i] = w.x1.y;
     n.vx[i] = v1.x;
     n.vy[i] = v1.y;
     n.heading[i] = h;
-    n.ax[i] = F.x;
-    n.ay[i] = F.y;
-    n.trail_seq[i] = seq;
-    n.rays[i] += rays;
+    n.ax[i] = w.F.x;
+    n.ay[i] = w.F.y;
+    n.trail_seq[i] = w.seq;
+    n.rays[i] += w.rays;
   }
 };
 
