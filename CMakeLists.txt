@@ -3,7 +3,8 @@ project(synmov VERSION 0.1.0 LANGUAGES C CXX)
 
 # Layout: one module = one folder = one target with a narrow public header
 # <module>/include/synmov/<module>.h. Dependencies point one way:
-#   lib <- raster, gl_backend, fields, characters <- crowd <- apps
+#   lib <- raster, gl_backend, fields, characters <- crowd <- world <- apps
+# (world is built without crowd, placed people only, when SYNMOV_WITH_EMBREE is OFF)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
@@ -30,7 +31,7 @@ find_package(glm REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 
 # Modules in dependency order. A module folder that does not exist yet is skipped.
-foreach(module lib raster gl_backend fields characters crowd)
+foreach(module lib raster gl_backend fields characters crowd world)
   if(module STREQUAL "gl_backend" AND NOT SYNMOV_WITH_GL)
     continue()
   endif()

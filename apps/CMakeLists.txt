@@ -1,14 +1,14 @@
-if(NOT TARGET synmov_raster)
-  message(STATUS "apps: raster/ not built yet, skipping the synmov program")
+if(NOT TARGET synmov_raster OR NOT TARGET synmov_world)
+  message(STATUS "apps: raster/ or world/ not built yet, skipping the synmov program")
   return()
 endif()
 # Command-line programs. `synmov` links every module that is built; each optional module adds its
 # subcommand.
 add_executable(synmov
   synmov/main.cpp
-  synmov/frame_source.cpp
   synmov/render_command.cpp)
-target_link_libraries(synmov PRIVATE synmov::lib synmov::raster nlohmann_json::nlohmann_json
+target_link_libraries(synmov PRIVATE synmov::lib synmov::raster synmov::world
+  nlohmann_json::nlohmann_json
   synmov_compile_options)
 if(TARGET synmov_gl_backend)
   target_link_libraries(synmov PRIVATE synmov::gl_backend)

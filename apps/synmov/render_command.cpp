@@ -11,9 +11,9 @@
 
 #include "cli_args.h"
 #include "commands.h"
-#include "frame_source.h"
 #include "synmov/lib.h"
 #include "synmov/raster.h"
+#include "synmov/world.h"
 #ifdef SYNMOV_HAVE_GL
 #include "synmov/gl_backend.h"
 #endif
@@ -185,14 +185,18 @@ int run_render_command(int argc, char** argv) {
   const int threads =
       args.threads > 0 ? args.threads : int(std::max(1u, std::thread::hardware_concurrency()));
   std::unique_ptr<Renderer> renderer = make_backend(args.backend, threads);
-  FrameSourceOptions fso;
-  fso.threads = threads;
-  FrameSource source(scene, fso);
+  WorldOptions wo;
+  wo.threads = threads;
+  World world(scene, wo);
+  if (!world.visitor_groups_simulated())
+    std::fprintf(stderr,
+                 "synmov render: note: this synmov is built without crowd/ "
+                 "(SYNMOV_WITH_EMBREE=OFF): the scene's visitor groups are not rendered\n");
 
   fs::create_directories(args.out);
   {
     nlohmann::json objects = nlohmann::json::object();
-    for (const auto& [id, name] : source.statics().object_names) objects[std::to_string(id)] = name;
+    for (const auto& [id, name] : world.statics().object_names) objects[std::to_string(id)] = name;
     write_file_atomic(args.out / "objects.json", objects.dump(2) + "\n");
   }
   const struct {
@@ -219,17 +223,11 @@ int run_render_command(int argc, char** argv) {
   double render_seconds = 0;
   int done = 0;
   for (int f = args.first; f < args.last; ++f) {
-    const FrameContent content = source.frame(f);
+    const FrameContent content = world.people_at(f);
     for (const Camera& c : cameras) {
-      DrawList list = source.draw_list(content, c);
+      // The frame as world/ assembles it (draw list, people's shadows: docs/shadows.md).
       const auto r0 = std::chrono::steady_clock::now();
-      // People cast shadows (docs/shadows.md); no shadow work when no channel needs it.
-      ShadowVolumes shadows;
-      if (opts.channels & (kChannelRgb | kChannelShadow | kChannelLabels)) {
-        shadows = build_shadow_volumes(content.dynamic, list.lights, c);
-        list.shadows = &shadows;
-      }
-      const FrameBuffers fb = renderer->render(list, opts);
+      const FrameBuffers fb = world.render(*renderer, content, c, opts);
       render_seconds +=
           std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
       const fs::path dir = args.out / c.id;
