@@ -2,7 +2,7 @@
 # backends; per-backend SHA-256 references in golden/refs; software vs GL pixel comparison;
 # reproducibility over thread counts and processes. CTest label "golden".
 set(golden_defs SYNMOV_GOLDEN_REFS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/refs")
-set(golden_deps synmov::lib nlohmann_json::nlohmann_json)
+set(golden_deps synmov::lib synmov::world nlohmann_json::nlohmann_json)
 if(TARGET synmov_raster)
   list(APPEND golden_defs SYNMOV_GOLDEN_HAVE_RASTER=1)
   list(APPEND golden_deps synmov::raster)

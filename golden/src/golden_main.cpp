@@ -134,6 +134,13 @@ std::string implementation(const std::string& backend, const synmov::Renderer& r
 std::vector<std::unique_ptr<GoldenScene>> scenes(const Options& o) {
   std::vector<std::unique_ptr<GoldenScene>> all = synmov::golden::targeted_scenes();
   for (auto& m : synmov::golden::museum_scenes(o.museum_w, o.museum_h)) all.push_back(std::move(m));
+  // The people scenes cost a crowd simulation: made only when the filter can keep one.
+  bool people_wanted = o.only.empty();
+  for (const std::string& n : synmov::golden::museum_people_names())
+    people_wanted = people_wanted || n.find(o.only) != std::string::npos;
+  if (people_wanted)
+    for (auto& m : synmov::golden::museum_people_scenes(o.museum_w, o.museum_h))
+      all.push_back(std::move(m));
   std::vector<std::unique_ptr<GoldenScene>> kept;
   for (auto& s : all)
     if (o.only.empty() || s->name.find(o.only) != std::string::npos) kept.push_back(std::move(s));
@@ -321,7 +328,7 @@ int cmd_cross(const Options& o, json& report) {
   const auto all = scenes(o);
   const GoldenScene* subset_scene = all.front().get();
   for (const auto& s : all)
-    if (!s->statics.textures.empty()) {
+    if (s->list.textures && !s->list.textures->empty()) {
       subset_scene = s.get();
       break;
     }

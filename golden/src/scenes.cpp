@@ -570,15 +570,68 @@ std::vector<std::unique_ptr<GoldenScene>> targeted_scenes() {
   return v;
 }
 
+namespace {
+
+std::string file_safe(std::string id) {
+  for (char& c : id)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-') c = '_';
+  return id;
+}
+
+// The frame of each museum camera: crowd visitors (ids 1..15) in view at 256x192, found by
+// scanning every 100th frame of the first two minutes (`synmov render --channels instance`).
+// Frames in increasing order cost one simulation to the last of them.
+constexpr struct {
+  const char* camera;
+  int frame;
+  const char* who;
+} kPeopleFrames[] = {
+    {"cam_entrance", 800, "the family and the students at the entrance"},
+    {"cam_renaissance", 2300, "students and the tourists among the paintings"},
+    {"cam_egypt", 2800, "the scholars close by, a placed person standing"},
+    {"cam_modern", 2900, "the family and the students"},
+};
+
+}  // namespace
+
+std::vector<std::string> museum_people_names() {
+  std::vector<std::string> v;
+  for (const auto& p : kPeopleFrames) v.push_back("museum_people_" + file_safe(p.camera));
+  return v;
+}
+
+std::vector<std::unique_ptr<GoldenScene>> museum_people_scenes(int width, int height) {
+  std::vector<std::unique_ptr<GoldenScene>> v;
+  auto world = std::make_shared<World>(builtin_museum());
+  if (!world->visitor_groups_simulated()) return v;
+  for (const auto& p : kPeopleFrames) {
+    const Camera* cam = world->scene().find_camera(p.camera);
+    if (!cam) throw Error(std::string("golden: the museum has no camera ") + p.camera);
+    const FrameContent content = world->people_at(p.frame);
+    auto s = std::make_unique<GoldenScene>();
+    s->name = "museum_people_" + file_safe(cam->id);
+    s->description = "built-in museum with its people at frame " + std::to_string(p.frame) +
+                     " from camera " + cam->id + ": " + p.who;
+    s->scene = world->scene();
+    s->dynamic = content.dynamic;
+    s->dynamic_materials = content.dynamic_materials;
+    s->camera = cam->resized(width, height);
+    s->list = world->draw_list(content, s->camera);
+    s->shadows =
+        std::make_unique<ShadowVolumes>(world->shadow_volumes(content, s->list, s->camera));
+    s->list.shadows = s->shadows.get();
+    s->world = world;
+    v.push_back(std::move(s));
+  }
+  return v;
+}
+
 std::vector<std::unique_ptr<GoldenScene>> museum_scenes(int width, int height) {
   std::vector<std::unique_ptr<GoldenScene>> v;
   const Scene museum = builtin_museum();
   for (const Camera& cam : museum.cameras) {
     auto s = std::make_unique<GoldenScene>();
-    std::string id = cam.id;
-    for (char& c : id)
-      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-') c = '_';
-    s->name = "museum_" + id;
+    s->name = "museum_" + file_safe(cam.id);
     s->description = "built-in museum from camera " + cam.id;
     s->scene = museum;
     s->statics = build_static_geometry(museum);

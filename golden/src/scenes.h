@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "synmov/lib.h"
+#include "synmov/world.h"
 
 namespace synmov::golden {
 
@@ -23,6 +24,9 @@ struct GoldenScene {
   DrawList list;
   /// Shadow volumes of the dynamic meshes (shadow scenes only; list.shadows points here).
   std::unique_ptr<ShadowVolumes> shadows;
+  /// museum_people scenes: the World that made the frame; `list.textures` points into its
+  /// statics (shared by the scenes of one simulation), `statics` above stays empty.
+  std::shared_ptr<World> world;
 
   GoldenScene() = default;
   GoldenScene(const GoldenScene&) = delete;
@@ -35,5 +39,14 @@ std::vector<std::unique_ptr<GoldenScene>> targeted_scenes();
 /// The built-in museum seen from each of its cameras (resized to width x height), named
 /// "museum_<camera id>" (characters outside [A-Za-z0-9_-] replaced by '_').
 std::vector<std::unique_ptr<GoldenScene>> museum_scenes(int width, int height);
+
+/// Names of museum_people_scenes, without simulating anything.
+std::vector<std::string> museum_people_names();
+
+/// The built-in museum WITH its people, made through world/ exactly as `synmov render` makes a
+/// frame (people at frame f, draw list, shadow volumes), from each camera (resized to width x
+/// height) at a frame where crowd visitors are in its view; named "museum_people_<camera id>".
+/// Empty when this build cannot simulate the museum's visitor groups (no crowd/).
+std::vector<std::unique_ptr<GoldenScene>> museum_people_scenes(int width, int height);
 
 }  // namespace synmov::golden
