@@ -47,6 +47,11 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps/CMakeLists.txt)
   add_subdirectory(apps)
 endif()
 
+# Test-support headers that both tests/ and bench/ use (tests/support/CMakeLists.txt).
+if(SYNMOV_BUILD_TESTS OR SYNMOV_BUILD_BENCH)
+  add_subdirectory(tests/support)
+endif()
+
 if(SYNMOV_BUILD_TESTS OR SYNMOV_BUILD_FUZZ)
   enable_testing()
 endif()

@@ -3,5 +3,5 @@
 add_executable(crowd_bench crowd_bench.cpp)
 target_link_libraries(crowd_bench PRIVATE synmov::crowd synmov_bench_harness synmov_compile_options)
 add_executable(crowd_stress crowd_stress.cpp)
-target_include_directories(crowd_stress PRIVATE ${PROJECT_SOURCE_DIR}/tests/crowd)
-target_link_libraries(crowd_stress PRIVATE synmov::crowd synmov_bench_harness synmov_compile_options)
+target_link_libraries(crowd_stress PRIVATE synmov::crowd synmov_test_support synmov_bench_harness
+  synmov_compile_options)

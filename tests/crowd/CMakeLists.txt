@@ -9,6 +9,6 @@ if(TARGET synmov_fields)
 endif()
 synmov_test(crowd_tests
   SOURCES ${_crowd_tests}
-  DEPS synmov::crowd
+  DEPS synmov::crowd synmov_test_support
   LABELS crowd)
 target_sources(crowd_tests PRIVATE crowd_test_main.cpp)
