@@ -3,7 +3,6 @@ synmov_module(characters
   SOURCES
     src/animator.cpp
     src/md3.cpp
-    src/mesh_check.cpp
     src/pose.cpp
     src/procedural.cpp
     src/quat.cpp

@@ -52,42 +52,8 @@ glm::quat quat_from_ypr(double yaw, double pitch, double roll);
 glm::dvec3 ypr_from_quat(const glm::quat& q);
 
 // ---------------------------------------------------------------------------------------------
-// Mesh checks (used by shadow volumes: casters must be closed 2-manifolds)
-
-struct MeshCheckOptions {
-  /// Treat vertices at exactly the same position as one vertex (meshes split at texture seams,
-  /// such as MD3 surfaces, are closed only after welding).
-  bool weld_equal_positions = false;
-  /// Triangles with area below this are degenerate, square metres.
-  double min_triangle_area = 1e-10;
-};
-
-struct MeshCheckReport {
-  std::size_t triangles = 0;
-  std::size_t vertices = 0;               ///< after welding when welding
-  std::size_t boundary_edges = 0;         ///< undirected edges used by one triangle
-  std::size_t non_manifold_edges = 0;     ///< undirected edges used by more than two triangles
-  std::size_t inconsistent_edges = 0;     ///< edges used twice in the same direction
-  std::size_t non_manifold_vertices = 0;  ///< vertices whose triangle fan is not one disc
-  std::size_t degenerate_triangles = 0;   ///< repeated index or area < min_triangle_area
-  std::size_t bad_indices = 0;            ///< indices >= vertex count
-  std::size_t components = 0;             ///< edge-connected components
-  double signed_volume = 0.0;             ///< cubic metres, > 0 when normals point outwards
-  double min_component_volume = 0.0;      ///< smallest signed volume of a component
-  bool closed() const { return triangles > 0 && boundary_edges == 0 && non_manifold_edges == 0; }
-  /// Closed, 2-manifold, consistently and outwardly oriented, no degenerate triangles.
-  bool valid_shadow_caster() const {
-    return closed() && inconsistent_edges == 0 && non_manifold_vertices == 0 &&
-           degenerate_triangles == 0 && bad_indices == 0 && min_component_volume > 0.0;
-  }
-  /// One line for people, e.g. "1200 triangles, closed, 2-manifold, volume 0.071 m^3".
-  std::string summary() const;
-};
-
-MeshCheckReport check_mesh(std::span<const glm::vec3> positions,
-                           std::span<const std::uint32_t> indices,
-                           const MeshCheckOptions& options = {});
-MeshCheckReport check_mesh(const Mesh& mesh, const MeshCheckOptions& options = {});
+// Mesh checks: check_mesh and MeshCheckReport (closed, 2-manifold, oriented, the analysis
+// shadow casters need) are in synmov/render/mesh_check.h, included through synmov/lib.h.
 
 // ---------------------------------------------------------------------------------------------
 // Character model

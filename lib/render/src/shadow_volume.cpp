@@ -6,13 +6,12 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <cstring>
 #include <limits>
 #include <string>
 #include <thread>
-#include <tuple>
 
 #include "synmov/render.h"
+#include "synmov/render/mesh_check.h"
 
 namespace synmov {
 
@@ -29,7 +28,8 @@ std::string fmt3(const glm::dvec3& p) {
 }
 
 // Welds vertices of equal position (exact float bits), checks that the mesh is a closed,
-// consistently oriented 2-manifold and records edge adjacency.
+// consistently oriented 2-manifold and records edge adjacency (pair_mesh_edges, the analysis
+// check_mesh reports too).
 ShadowCaster prepare_caster(const Mesh& mesh, const glm::dmat4& M) {
   ShadowCaster c;
   c.name = mesh.name;
@@ -37,76 +37,34 @@ ShadowCaster prepare_caster(const Mesh& mesh, const glm::dmat4& M) {
   if (mesh.indices.size() % 3 != 0)
     throw Error(where(mesh) + "index count " + std::to_string(mesh.indices.size()) +
                 " is not a multiple of 3");
-  const std::size_t nv = mesh.positions.size();
-  std::vector<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t>> keys(nv);
-  for (std::size_t i = 0; i < nv; ++i) {
+  for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
     const glm::vec3& p = mesh.positions[i];
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
       throw Error(where(mesh) + "vertex " + std::to_string(i) + " is not finite");
-    // +0 and -0 weld: positions compare by value.
-    const float q[3] = {p.x == 0.0f ? 0.0f : p.x, p.y == 0.0f ? 0.0f : p.y,
-                        p.z == 0.0f ? 0.0f : p.z};
-    std::uint32_t b[3];
-    std::memcpy(b, q, sizeof b);
-    keys[i] = {b[0], b[1], b[2], std::uint32_t(i)};
   }
-  std::sort(keys.begin(), keys.end());
-  std::vector<std::uint32_t> weld(nv);
-  for (std::size_t k = 0; k < nv; ++k) {
-    const auto& [x, y, z, i] = keys[k];
-    if (k == 0 || std::get<0>(keys[k - 1]) != x || std::get<1>(keys[k - 1]) != y ||
-        std::get<2>(keys[k - 1]) != z) {
-      const glm::vec3& p = mesh.positions[i];
-      c.positions.push_back(glm::dvec3(p));
-      const glm::dvec4 cl = M * glm::dvec4(glm::dvec3(p), 1.0);
-      // The same rounding as make_draw_list, so the front cap coincides with the mesh.
-      c.clip.push_back(glm::vec4(float(cl.x), float(cl.y), float(cl.z), float(cl.w)));
-    }
-    weld[i] = std::uint32_t(c.positions.size() - 1);
+  MeshEdges m = pair_mesh_edges(mesh.positions, mesh.indices, /*weld_equal_positions=*/true);
+  if (m.out_of_range_triangles)
+    throw Error(where(mesh) + "index " + std::to_string(m.first_out_of_range_index) +
+                " out of range");
+  for (const std::uint32_t i : m.first_vertex) {
+    const glm::vec3& p = mesh.positions[i];
+    c.positions.push_back(glm::dvec3(p));
+    const glm::dvec4 cl = M * glm::dvec4(glm::dvec3(p), 1.0);
+    // The same rounding as make_draw_list, so the front cap coincides with the mesh.
+    c.clip.push_back(glm::vec4(float(cl.x), float(cl.y), float(cl.z), float(cl.w)));
   }
-  for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
-    std::uint32_t v[3];
-    for (int e = 0; e < 3; ++e) {
-      const std::uint32_t idx = mesh.indices[t + e];
-      if (idx >= nv) throw Error(where(mesh) + "index " + std::to_string(idx) + " out of range");
-      v[e] = weld[idx];
-    }
-    // A triangle with a repeated welded vertex has no area; its two proper edges cancel each
-    // other, so dropping it keeps a closed mesh closed.
-    if (v[0] == v[1] || v[1] == v[2] || v[2] == v[0]) continue;
-    c.indices.insert(c.indices.end(), v, v + 3);
-  }
+  c.indices = std::move(m.indices);
   if (c.indices.empty()) throw Error(where(mesh) + "has no triangles");
-  // Directed edges (from, to, triangle edge slot), sorted by the undirected pair.
-  struct Edge {
-    std::uint32_t lo, hi, from, slot;
-  };
-  const std::size_t nt = c.indices.size() / 3;
-  std::vector<Edge> edges;
-  edges.reserve(nt * 3);
-  for (std::size_t t = 0; t < nt; ++t)
-    for (int e = 0; e < 3; ++e) {
-      const std::uint32_t a = c.indices[3 * t + e], b = c.indices[3 * t + (e + 1) % 3];
-      edges.push_back({std::min(a, b), std::max(a, b), a, std::uint32_t(3 * t + e)});
-    }
-  std::sort(edges.begin(), edges.end(), [](const Edge& x, const Edge& y) {
-    return std::tie(x.lo, x.hi, x.slot) < std::tie(y.lo, y.hi, y.slot);
-  });
-  c.neighbour.assign(nt * 3, 0);
-  for (std::size_t k = 0; k < edges.size();) {
-    std::size_t j = k;
-    while (j < edges.size() && edges[j].lo == edges[k].lo && edges[j].hi == edges[k].hi) ++j;
-    const std::size_t n = j - k;
-    if (n != 2 || edges[k].from == edges[k + 1].from)
-      throw Error(where(mesh) + "not a closed, consistently oriented 2-manifold: the edge " +
-                  fmt3(c.positions[edges[k].lo]) + " - " + fmt3(c.positions[edges[k].hi]) +
-                  " is in " + std::to_string(n) + " triangle(s)" +
-                  (n == 2 ? " traversed in the same direction" : "") +
-                  " (shadow volumes need exactly 2, in opposite directions)");
-    c.neighbour[edges[k].slot] = edges[k + 1].slot / 3;
-    c.neighbour[edges[k + 1].slot] = edges[k].slot / 3;
-    k = j;
+  if (m.bad_edge_triangles != 0) {
+    const std::size_t n = m.bad_edge_triangles;
+    throw Error(where(mesh) + "not a closed, consistently oriented 2-manifold: the edge " +
+                fmt3(c.positions[m.bad_edge_lo]) + " - " + fmt3(c.positions[m.bad_edge_hi]) +
+                " is in " + std::to_string(n) + " triangle(s)" +
+                (n == 2 ? " traversed in the same direction" : "") +
+                " (shadow volumes need exactly 2, in opposite directions)");
   }
+  c.neighbour = std::move(m.neighbour);
+  const std::size_t nt = c.indices.size() / 3;
   c.lo = glm::dvec3(std::numeric_limits<double>::infinity());
   c.hi = -c.lo;
   for (const glm::dvec3& p : c.positions) {
