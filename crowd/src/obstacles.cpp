@@ -66,44 +66,22 @@ ObstacleMap ObstacleMap::from_scene(const Scene& scene) {
   ObstacleMap m;
   const double t = scene.plan.wall_thickness;
   const PlanLayout layout = plan_layout(scene);
-  // Each room edge, shared ones once per room, is cut by the door openings the layout puts on
-  // it; every piece left is a wall rectangle, lengthened by t/2 where it ends at a vertex.
-  std::vector<std::vector<std::vector<std::pair<double, double>>>> cuts(scene.plan.rooms.size());
-  for (std::size_t r = 0; r < scene.plan.rooms.size(); ++r)
-    cuts[r].resize(scene.plan.rooms[r].polygon.size());
-  for (const DoorOpening& door : layout.doors)
-    for (const EdgeCut& c : door.edges)
-      cuts[std::size_t(c.room)][c.edge].push_back({c.s - 0.5 * door.width, c.s + 0.5 * door.width});
-  for (std::size_t r = 0; r < scene.plan.rooms.size(); ++r) {
-    const Room& room = scene.plan.rooms[r];
-    const std::size_t n = room.polygon.size();
-    for (std::size_t e = 0; e < n; ++e) {
-      const glm::dvec2 a = room.polygon[e], b = room.polygon[(e + 1) % n];
-      const double len = geo::length(b - a);
-      if (!(len > 0)) continue;
-      const glm::dvec2 u = (b - a) / len;
-      // Door intervals along this edge, [s0, s1] in metres from a.
-      std::vector<std::pair<double, double>>& edge_cuts = cuts[r][e];
-      std::sort(edge_cuts.begin(), edge_cuts.end());
-      double s = 0;
-      int piece = 0;
-      auto emit = [&](double s0, double s1, bool ext0, bool ext1) {
-        if (s1 - s0 <= kMinWallPiece && !(ext0 || ext1)) return;
-        glm::dvec2 p0 = a + u * s0, p1 = a + u * s1;
-        if (ext0) p0 -= u * (0.5 * t);
-        if (ext1) p1 += u * (0.5 * t);
-        m.add_wall(
-            p0, p1, t,
-            "wall " + room.id + " edge " + std::to_string(e) + " piece " + std::to_string(piece++),
-            false);
-      };
-      for (const auto& c : edge_cuts) {
-        const double c0 = std::max(c.first, 0.0), c1 = std::min(c.second, len);
-        if (c0 > s) emit(s, c0, s == 0, false);
-        s = std::max(s, c1);
-      }
-      if (s < len) emit(s, len, s == 0, true);
-    }
+  // Every room's edge walls (a wall two rooms share is two coincident rectangles), each
+  // lengthened by t/2 where it ends at a vertex. Slivers between door jambs are no obstacle.
+  int last_room = -1;
+  std::size_t last_edge = 0;
+  int piece = 0;
+  for (const EdgeWall& w : layout.edge_walls) {
+    if (w.room != last_room || w.edge != last_edge) piece = 0;
+    last_room = w.room, last_edge = w.edge;
+    if (w.s1 - w.s0 <= kMinWallPiece && !(w.at_vertex0 || w.at_vertex1)) continue;
+    glm::dvec2 p0 = w.a + w.u * w.s0, p1 = w.a + w.u * w.s1;
+    if (w.at_vertex0) p0 -= w.u * (0.5 * t);
+    if (w.at_vertex1) p1 += w.u * (0.5 * t);
+    m.add_wall(p0, p1, t,
+               "wall " + scene.plan.rooms[std::size_t(w.room)].id + " edge " +
+                   std::to_string(w.edge) + " piece " + std::to_string(piece++),
+               false);
   }
   for (const PedestalFootprint& f : layout.pedestals)
     m.add_polygon(f.corners, "pedestal " + scene.exhibits[std::size_t(f.exhibit)].id);

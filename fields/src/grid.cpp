@@ -132,13 +132,8 @@ FloorGrid::FloorGrid(const FloorPlan& plan, std::span<const Exhibit> exhibits,
   ny_ = int(fy);
   origin_ = lo;
 
-  // Doors: the room edges each one cuts come from the plan layout.
+  // Doors and walls come from the plan layout.
   const PlanLayout layout = plan_layout(plan, exhibits_);
-  struct EdgeGap {
-    std::size_t room, edge;
-    double s0, s1;
-  };
-  std::vector<EdgeGap> gaps;
   for (std::size_t d = 0; d < plan.doors.size(); ++d) {
     const Door& door = plan.doors[d];
     const DoorOpening& opening = layout.doors[d];
@@ -160,63 +155,26 @@ FloorGrid::FloorGrid(const FloorPlan& plan, std::span<const Exhibit> exhibits,
     gap.inward = opening.inward;
     gap.room = plan.rooms[opening.rooms[0]].id;
     gap.exterior = opening.exterior;
-    for (const EdgeCut& c : opening.edges)
-      gaps.push_back({std::size_t(c.room), c.edge, c.s - door.width / 2, c.s + door.width / 2});
     doors_.push_back(gap);
   }
 
-  // Walls: one box per piece of room edge between door gaps; shared edges once.
+  // Walls: one box per stretch of room edge between door gaps (the layout's edge walls), shared
+  // edges once, grown by the agent radius.
   std::vector<Polygon> bare_walls;  // without agent radius, for the exhibit checks
-  std::vector<std::array<glm::dvec2, 2>> done_edges;
-  for (std::size_t k = 0; k < plan.rooms.size(); ++k) {
-    const Polygon& poly = plan.rooms[k].polygon;
-    for (std::size_t e = 0; e < poly.size(); ++e) {
-      const glm::dvec2 a = poly[e], b = poly[(e + 1) % poly.size()];
-      const double l = geo::length(b - a);
-      if (l <= 0) continue;
-      bool seen = false;
-      for (const auto& de : done_edges)
-        if ((geo::length(de[0] - a) < kGeomEps && geo::length(de[1] - b) < kGeomEps) ||
-            (geo::length(de[0] - b) < kGeomEps && geo::length(de[1] - a) < kGeomEps))
-          seen = true;
-      if (seen) continue;
-      done_edges.push_back({a, b});
-      const glm::dvec2 u = (b - a) / l;
-      std::vector<std::pair<double, double>> cut;
-      for (const EdgeGap& g : gaps)
-        if (g.room == k && g.edge == e) cut.push_back({g.s0, g.s1});
-      std::sort(cut.begin(), cut.end());
-      // Pieces [s0, s1] with flags: does the end sit on a polygon vertex (not a door jamb)?
-      struct Piece {
-        double s0, s1;
-        bool v0, v1;
-      };
-      std::vector<Piece> pieces;
-      double s = 0;
-      bool vs = true;
-      for (auto [c0, c1] : cut) {
-        if (c0 > s + kGeomEps) pieces.push_back({s, std::min(c0, l), vs, false});
-        if (c1 > s) {
-          s = c1;
-          vs = false;
-        }
-      }
-      if (s < l - kGeomEps) pieces.push_back({s, l, vs, true});
-      const double tr =
-          std::max(T / 2 + r, 0.5 * h_ * (std::abs(u.x) + std::abs(u.y)) * kRasterPad);
-      for (const Piece& p : pieces) {
-        Obstacle o;
-        o.kind = ObstacleKind::Wall;
-        o.owner = plan.rooms[k].id;
-        const double g0 = p.v0 ? T / 2 + r : r, g1 = p.v1 ? T / 2 + r : r;
-        o.shape = geo::box(a, u, p.s0 - g0, p.s1 + g1, -(T / 2 + r), T / 2 + r);
-        const double q0 = p.v0 ? tr : r, q1 = p.v1 ? tr : r;
-        o.raster = geo::box(a, u, p.s0 - q0, p.s1 + q1, -tr, tr);
-        obstacles_.push_back(std::move(o));
-        bare_walls.push_back(
-            geo::box(a, u, p.s0 - (p.v0 ? T / 2 : 0), p.s1 + (p.v1 ? T / 2 : 0), -T / 2, T / 2));
-      }
-    }
+  for (const EdgeWall& w : layout.edge_walls) {
+    if (w.shared_with_earlier_room) continue;
+    const glm::dvec2 a = w.a, u = w.u;
+    const double tr = std::max(T / 2 + r, 0.5 * h_ * (std::abs(u.x) + std::abs(u.y)) * kRasterPad);
+    Obstacle o;
+    o.kind = ObstacleKind::Wall;
+    o.owner = plan.rooms[std::size_t(w.room)].id;
+    const double g0 = w.at_vertex0 ? T / 2 + r : r, g1 = w.at_vertex1 ? T / 2 + r : r;
+    o.shape = geo::box(a, u, w.s0 - g0, w.s1 + g1, -(T / 2 + r), T / 2 + r);
+    const double q0 = w.at_vertex0 ? tr : r, q1 = w.at_vertex1 ? tr : r;
+    o.raster = geo::box(a, u, w.s0 - q0, w.s1 + q1, -tr, tr);
+    obstacles_.push_back(std::move(o));
+    bare_walls.push_back(geo::box(a, u, w.s0 - (w.at_vertex0 ? T / 2 : 0),
+                                  w.s1 + (w.at_vertex1 ? T / 2 : 0), -T / 2, T / 2));
   }
 
   // Exhibits: pedestals are obstacles; paintings must hang on a wall of their room.

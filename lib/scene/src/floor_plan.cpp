@@ -348,6 +348,51 @@ PlanLayout plan_layout(const FloorPlan& plan, std::span<const Exhibit> exhibits)
       return sx < sy || (sx == sy && x < y);
     });
 
+  // Edge walls: each room edge minus the door intervals [s - w/2, s + w/2] cut into it.
+  std::vector<std::vector<std::vector<std::pair<double, double>>>> cuts(plan.rooms.size());
+  for (std::size_t r = 0; r < plan.rooms.size(); ++r) cuts[r].resize(plan.rooms[r].polygon.size());
+  for (const DoorOpening& o : layout.doors)
+    for (const EdgeCut& c : o.edges)
+      cuts[std::size_t(c.room)][c.edge].push_back({c.s - 0.5 * o.width, c.s + 0.5 * o.width});
+  std::vector<std::array<glm::dvec2, 2>> seen_edges;
+  for (std::size_t r = 0; r < plan.rooms.size(); ++r) {
+    const auto& poly = plan.rooms[r].polygon;
+    for (std::size_t e = 0; e < poly.size(); ++e) {
+      const glm::dvec2 a = poly[e], b = poly[(e + 1) % poly.size()];
+      const double l = geo::length(b - a);
+      if (!(l > 0)) continue;
+      bool shared = false;
+      for (const auto& se : seen_edges)
+        shared = shared ||
+                 (geo::length(se[0] - a) < kSameEdgeTolerance &&
+                  geo::length(se[1] - b) < kSameEdgeTolerance) ||
+                 (geo::length(se[0] - b) < kSameEdgeTolerance &&
+                  geo::length(se[1] - a) < kSameEdgeTolerance);
+      seen_edges.push_back({a, b});
+      EdgeWall w;
+      w.room = int(r);
+      w.edge = e;
+      w.a = a;
+      w.u = (b - a) / l;
+      w.shared_with_earlier_room = shared;
+      auto& edge_cuts = cuts[r][e];
+      std::sort(edge_cuts.begin(), edge_cuts.end());
+      double s = 0;
+      bool at_vertex = true;
+      for (const auto& [c0, c1] : edge_cuts) {
+        if (c0 > s + kSameEdgeTolerance) {
+          w.s0 = s, w.s1 = std::min(c0, l), w.at_vertex0 = at_vertex, w.at_vertex1 = false;
+          layout.edge_walls.push_back(w);
+        }
+        if (c1 > s) s = c1, at_vertex = false;
+      }
+      if (s < l - kSameEdgeTolerance) {
+        w.s0 = s, w.s1 = l, w.at_vertex0 = at_vertex, w.at_vertex1 = true;
+        layout.edge_walls.push_back(w);
+      }
+    }
+  }
+
   for (std::size_t i = 0; i < exhibits.size(); ++i) {
     if (exhibits[i].kind != ExhibitKind::Pedestal) continue;
     layout.pedestals.push_back(pedestal_footprint(exhibits[i]));

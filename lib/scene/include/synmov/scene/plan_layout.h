@@ -76,8 +76,30 @@ struct PedestalFootprint {
   std::vector<glm::dvec2> corners;  ///< counter-clockwise, geo::box(centre, u, +-half)
 };
 
+/// Two room edges with both ends this close (metres) are the same edge (a wall two rooms share).
+inline constexpr double kSameEdgeTolerance = 1e-9;
+
+/// A solid stretch of one room edge between the door openings cut into it: the wall as the room
+/// on its left sees it, for the consumers that model walls per room edge and grow them by their
+/// own radius (fields' grid, crowd's obstacles). The stretch is [s0, s1] metres along the edge
+/// from `a` in direction `u`; an end `at_vertex` is the edge's vertex (a corner or junction, where
+/// the wall goes on), otherwise a door jamb. A stretch exists only where it is longer than
+/// kSameEdgeTolerance (a door flush with a corner leaves none).
+struct EdgeWall {
+  int room = -1;          ///< index into FloorPlan::rooms
+  std::size_t edge = 0;   ///< the edge runs from polygon[edge] to polygon[edge + 1] (cyclic)
+  glm::dvec2 a{0.0};      ///< start vertex of the edge, metres
+  glm::dvec2 u{1, 0};     ///< unit direction of the edge (the room on its left)
+  double s0 = 0, s1 = 0;  ///< metres along the edge, 0 <= s0 < s1 <= edge length
+  bool at_vertex0 = false, at_vertex1 = false;
+  /// The same edge (either direction, kSameEdgeTolerance) belongs to an earlier room: its
+  /// stretches are listed there too, so a consumer that wants each wall once skips these.
+  bool shared_with_earlier_room = false;
+};
+
 struct PlanLayout {
   std::vector<WallPiece> walls;              ///< lexicographic by (a, b)
+  std::vector<EdgeWall> edge_walls;          ///< by room, edge, then along the edge
   std::vector<glm::dvec2> pillars;           ///< junctions that need a pillar, lexicographic
   std::vector<DoorOpening> doors;            ///< one per plan door, in plan order
   std::vector<PedestalFootprint> pedestals;  ///< one per pedestal, in exhibit order
