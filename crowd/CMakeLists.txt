@@ -9,7 +9,6 @@ synmov_module(crowd
     src/core.cpp
     src/obstacles.cpp
     src/ray_scene.cpp
-    src/thread_pool.cpp
     src/leader_source.cpp
     src/character_bridge.cpp
     src/simulation.cpp

@@ -355,7 +355,7 @@ void build_frame(CharacterModel& m, const PersonParams& pp, const Body& body, An
 }  // namespace
 
 PersonParams draw_person_params(std::uint64_t seed, std::uint64_t person_id) {
-  RandomStream rs(seed, person_id, kPersonParamsStream);
+  RandomStream rs(seed, person_id, StreamPurpose::PersonParams);
   PersonParams p;
   p.height = std::clamp(1.72 + 0.08 * rs.normal(), 1.50, 1.95);
   p.build = rs.uniform(0.85, 1.20);

@@ -12,7 +12,7 @@
 #include "synmov/base/detmath.h"
 #include "geometry2d.h"
 #include "synmov/crowd.h"
-#include "thread_pool.h"
+#include "synmov/base/parallel.h"
 
 namespace synmov::crowd {
 
@@ -326,8 +326,8 @@ std::uint32_t CrowdCore::add_agent(glm::dvec2 p, glm::dvec2 v, int group, double
   a_.heading[i] = sp > 0 ? det::atan2(v.y, v.x) : 0.0;
   a_.ax[i] = a_.ay[i] = 0;
   a_.pref_speed[i] = pref_speed;
-  // Personal standing spot around a standing leader: RandomStream(seed, agent id, "spot").
-  RandomStream rs(seed_, id, 0x73706f74);
+  // Personal standing spot around a standing leader.
+  RandomStream rs(seed_, id, StreamPurpose::StandingSpot);
   const double ang = rs.uniform(0, 2 * kPi), rad = params_.stand_offset * std::sqrt(rs.uniform());
   a_.ox[i] = rad * det::cos(ang);
   a_.oy[i] = rad * det::sin(ang);

@@ -4,9 +4,9 @@
 #include <cmath>
 
 #include "character_bridge.h"
-#include "synmov/base/detmath.h"
 #include "geometry2d.h"
 #include "leader_source.h"
+#include "synmov/base/detmath.h"
 #include "synmov/crowd.h"
 
 namespace synmov::crowd {
@@ -19,7 +19,7 @@ constexpr double kSpawnGap = 0.2;
 constexpr double kSpawnClearance = 0.05;
 // Slots tried per member before giving up.
 constexpr int kSpawnRows = 12, kSpawnCols = 9;
-// Random jitter of a spawn slot, m (RandomStream(seed, group, member + 1)).
+// Random jitter of a spawn slot, m (stream SpawnJitter + member of the group).
 constexpr double kSpawnJitter = 0.04;
 // Standing members below this speed look at the exhibit, m/s.
 constexpr double kLookSpeed = 0.3;
@@ -70,7 +70,7 @@ struct CrowdSimulation::Impl {
     const double pref = std::min(opt.params.max_speed, vg.speed * opt.follower_speed_factor);
     const auto& A = core->agents();
     for (int m = 0; m < vg.size; ++m) {
-      RandomStream rs(scene.seed, g, std::uint64_t(m) + 1);
+      RandomStream rs(scene.seed, g, std::uint64_t(StreamPurpose::SpawnJitter) + std::uint64_t(m));
       const glm::dvec2 jitter(rs.uniform(-kSpawnJitter, kSpawnJitter),
                               rs.uniform(-kSpawnJitter, kSpawnJitter));
       bool placed = false;

@@ -19,15 +19,6 @@ constexpr int kMaxExactPlan = 16;
 /// Time comparisons in the planner, seconds.
 constexpr double kTimeEps = 1e-9;
 
-std::uint64_t fnv1a(std::string_view s) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
 double tour_time(const TourProblem& p, const std::vector<int>& order) {
   const int n = int(p.score.size());
   double t = 0;
@@ -256,7 +247,10 @@ Leader::Leader(const MuseumFields& fields, const Scene& scene, const VisitorGrou
     throw Error("fields: leader of group '" + group.id + "' starts outside the free floor");
   eta_ = initial_interest(scene, group, params);
   eta_.resize(fields.exhibit_count(), 0.0);
-  RandomStream rs(scene.seed, fnv1a(group.id), 0x1eade5ull);
+  // The group's key uses a basis one decimal digit short of FNV's (1469598103934665603 for
+  // 14695981039346656037): frozen, as every leader's rates and so every trajectory depend on it.
+  constexpr std::uint64_t kLeaderKeyBasis = 1469598103934665603ull;
+  RandomStream rs(scene.seed, fnv1a(group.id, kLeaderKeyBasis), StreamPurpose::LeaderTaste);
   rate_.resize(eta_.size());
   for (double& r : rate_)
     r = params.fruition_rate * (1.0 + params.rate_jitter * (2.0 * rs.uniform() - 1.0));

@@ -1,9 +1,10 @@
-# lib/base: errors, named invariants, random streams, images and hashes. Depends on nothing
-# of synmov.
+# lib/base: errors, named invariants, random streams, maths, images, hashes and the parallel-for.
+# Depends on nothing of synmov.
 find_package(OpenSSL REQUIRED)
 synmov_module(base
   SOURCES
     src/errors.cpp
+    src/parallel.cpp
     src/random.cpp
     src/sha256.cpp
   DEPS glm::glm Threads::Threads

@@ -1,13 +1,11 @@
 // Frame orchestration: vertex stage, setup/binning in contiguous chunks of the submission order
 // (one per worker, concatenated in order, so the bins do not depend on the worker count), then
-// tiles, each rasterized and resolved by exactly one worker. Workers take tiles from a shared
-// counter; which worker takes a tile never changes what is written there.
+// tiles, each rasterized and resolved by exactly one worker. Workers of the renderer's pool
+// (synmov/base/parallel.h) take tiles from a shared counter; which worker takes a tile never
+// changes what is written there.
 #include <algorithm>
-#include <atomic>
-#include <exception>
 #include <limits>
 #include <mutex>
-#include <thread>
 
 #include "pipeline.h"
 
@@ -16,35 +14,6 @@ namespace synmov {
 namespace raster {
 namespace {
 
-// Runs fn(worker) on `threads` workers (the calling thread is worker 0) and rethrows the first
-// exception (by worker index) after all have finished.
-template <class Fn>
-void run_workers(int threads, Fn&& fn) {
-  if (threads <= 1) {
-    fn(0);
-    return;
-  }
-  std::vector<std::exception_ptr> errors(threads);
-  std::vector<std::thread> pool;
-  pool.reserve(threads - 1);
-  for (int w = 1; w < threads; ++w)
-    pool.emplace_back([&, w] {
-      try {
-        fn(w);
-      } catch (...) {
-        errors[w] = std::current_exception();
-      }
-    });
-  try {
-    fn(0);
-  } catch (...) {
-    errors[0] = std::current_exception();
-  }
-  for (std::thread& t : pool) t.join();
-  for (const std::exception_ptr& e : errors)
-    if (e) std::rethrow_exception(e);
-}
-
 struct Frame {
   std::vector<ClipVertex> verts;
   std::vector<TriRef> tris;
@@ -52,7 +21,8 @@ struct Frame {
 };
 
 // Vertex stage and setup/binning for the whole list with `threads` workers.
-void prepare(const DrawList& list, int threads, const SetupParams& params, Frame& frame) {
+void prepare(const DrawList& list, int threads, const SetupParams& params, ThreadPool& pool,
+             Frame& frame) {
   frame.verts.resize(list.vertices.size());
   frame.tris.clear();
   for (std::size_t b = 0; b < list.batches.size(); ++b) {
@@ -73,27 +43,32 @@ void prepare(const DrawList& list, int threads, const SetupParams& params, Frame
   SYNMOV_INVARIANT(n_chunks < (std::size_t(1) << (32 - kChunkShift)), "chunk_count_fits_id");
   frame.chunks.resize(n_chunks);
   const std::size_t n_verts = list.vertices.size();
-  run_workers(threads, [&](int w) {
-    process_vertices(list, n_verts * w / threads, n_verts * (w + 1) / threads, frame.verts);
-  });
-  run_workers(threads, [&](int w) {
-    for (std::size_t c = w; c < n_chunks; c += threads)
-      setup_triangles(list, frame.verts, frame.tris, n_tris * c / n_chunks,
-                      n_tris * (c + 1) / n_chunks, params, frame.chunks[c]);
-  });
+  // Each vertex, and each setup chunk, is written by the one worker that takes it.
+  pool.run(threads, n_verts,
+           [&](std::size_t b, std::size_t e, int) { process_vertices(list, b, e, frame.verts); });
+  pool.run(
+      threads, n_chunks,
+      [&](std::size_t b, std::size_t e, int) {
+        for (std::size_t c = b; c < e; ++c)
+          setup_triangles(list, frame.verts, frame.tris, n_tris * c / n_chunks,
+                          n_tris * (c + 1) / n_chunks, params, frame.chunks[c]);
+      },
+      1);
 }
 
-void run_tiles(const FrameContext& ctx, int width, int height, int threads) {
+void run_tiles(const FrameContext& ctx, int width, int height, int threads, ThreadPool& pool) {
   const int tiles_x = (width + kTileSize - 1) / kTileSize;
   const int tiles_y = (height + kTileSize - 1) / kTileSize;
   const int n_tiles = tiles_x * tiles_y;
-  std::atomic<int> next{0};
-  const int workers = std::min(threads, n_tiles);
-  std::vector<TileScratch> scratch(workers);
-  run_workers(workers, [&](int w) {
-    for (int tile = next.fetch_add(1); tile < n_tiles; tile = next.fetch_add(1))
-      process_tile(ctx, tile, tile % tiles_x, tile / tiles_x, scratch[w]);
-  });
+  std::vector<TileScratch> scratch(std::min(threads, n_tiles));
+  // One tile a chunk: tiles differ widely in cost, so workers balance by taking them singly.
+  pool.run(
+      threads, std::size_t(n_tiles),
+      [&](std::size_t b, std::size_t e, int w) {
+        for (int tile = int(b); tile < int(e); ++tile)
+          process_tile(ctx, tile, tile % tiles_x, tile / tiles_x, scratch[w]);
+      },
+      1);
 }
 
 void check_threads(int threads) {
@@ -146,7 +121,7 @@ class SoftwareRenderer final : public Renderer {
     params.clip_interpolation = config_.clip_interpolation;
     // One frame at a time per renderer object; scratch memory is reused between frames.
     std::lock_guard<std::mutex> lock(mutex_);
-    prepare(list, options.threads, params, frame_);
+    prepare(list, options.threads, params, pool_, frame_);
     FrameContext ctx;
     ctx.list = &list;
     ctx.chunks = &frame_.chunks;
@@ -161,12 +136,12 @@ class SoftwareRenderer final : public Renderer {
       vp.width = W;
       vp.height = H;
       vp.clip_interpolation = config_.clip_interpolation;
-      prepare(list.shadows->volumes, options.threads, vp, shadow_frame_);
+      prepare(list.shadows->volumes, options.threads, vp, pool_, shadow_frame_);
       ctx.shadow_chunks = &shadow_frame_.chunks;
       ctx.light_of_batch = &list.shadows->light_of_batch;
       ctx.shadow_out = &mask;
     }
-    run_tiles(ctx, W, H, options.threads);
+    run_tiles(ctx, W, H, options.threads, pool_);
     if (want_shadow_channels)
       finish_shadow_channels(list, options, fb.depth, fb.instance, mask, fb);
     // Drop what was only rendered for the shadow channels.
@@ -180,7 +155,9 @@ class SoftwareRenderer final : public Renderer {
 
  private:
   SoftwareRasterConfig config_;
+  // Guards the scratch below and the pool (one frame at a time per renderer object).
   std::mutex mutex_;
+  ThreadPool pool_;
   Frame frame_;
   Frame shadow_frame_;
 };
@@ -205,7 +182,8 @@ Image<std::uint16_t> rasterize_coverage(const DrawList& list, int threads,
   params.height = list.height;
   params.clip_interpolation = config.clip_interpolation;
   raster::Frame frame;
-  raster::prepare(list, threads, params, frame);
+  ThreadPool pool;
+  raster::prepare(list, threads, params, pool, frame);
   Image<std::uint16_t> counts(list.width, list.height, 1, 0);
   raster::FrameContext ctx;
   ctx.list = &list;
@@ -213,7 +191,7 @@ Image<std::uint16_t> rasterize_coverage(const DrawList& list, int threads,
   ctx.coverage = true;
   ctx.coverage_out = &counts;
   ctx.use_simd = config.use_simd;
-  raster::run_tiles(ctx, list.width, list.height, threads);
+  raster::run_tiles(ctx, list.width, list.height, threads, pool);
   return counts;
 }
 

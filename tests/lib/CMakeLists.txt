@@ -3,6 +3,7 @@ synmov_test(lib_test
     test_main.cpp
     core_test.cpp
     floor_plan_test.cpp
+    parallel_test.cpp
     scene_loader_test.cpp
     static_geometry_test.cpp
   DEPS synmov::lib nlohmann_json::nlohmann_json

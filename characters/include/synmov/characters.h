@@ -172,7 +172,7 @@ void validate_model(const CharacterModel& model);
 // ---------------------------------------------------------------------------------------------
 // Built-in procedural person
 
-/// Per-person parameters, drawn from RandomStream(seed, person_id, kPersonParamsStream).
+/// Per-person parameters, drawn from RandomStream(seed, person_id, StreamPurpose::PersonParams).
 struct PersonParams {
   double height = 1.75;  ///< metres, [1.50, 1.95]
   double build = 1.0;    ///< width factor, [0.85, 1.20]
@@ -183,7 +183,6 @@ struct PersonParams {
   /// triangles, 0.5 about 700, 2 about 8 000. [0.25, 4].
   double mesh_detail = 1.0;
 };
-inline constexpr std::uint64_t kPersonParamsStream = 0x70657273;  // "pers"
 
 PersonParams draw_person_params(std::uint64_t seed, std::uint64_t person_id);
 

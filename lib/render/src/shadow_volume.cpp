@@ -4,12 +4,10 @@
 // instance channel, the labels channel and the stencil agreement check. Everything here is
 // shared by both backends, so they rasterize identical volume triangles.
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <string>
-#include <thread>
 #include <tuple>
 
 #include "synmov/render.h"
@@ -465,8 +463,8 @@ std::uint16_t nearest_blocker(const ShadowVolumes& sv, const std::vector<FastCas
 }
 
 // fb.shadow_instance for every pixel with a mask bit and a surface, rows split over `threads`
-// workers taking rows from a shared counter (each row written by exactly one worker, so the
-// image does not depend on the worker count).
+// workers taking rows one at a time (each row written by exactly one worker, so the image does
+// not depend on the worker count).
 void fill_shadow_instance(const ShadowVolumes& sv, int threads, const Image<float>& depth,
                           const Image<std::uint16_t>& mask, Image<std::uint16_t>& out) {
   std::vector<FastCaster> fc(sv.casters.size());
@@ -481,22 +479,25 @@ void fill_shadow_instance(const ShadowVolumes& sv, int threads, const Image<floa
     }
   }
   const int W = depth.width, H = depth.height;
-  std::atomic<int> next_row{0};
-  auto work = [&] {
+  // Candidate lists per worker: scratch only, cleared for every pixel.
+  struct Scratch {
     std::vector<Candidate> cand, groups;
-    for (int y = next_row.fetch_add(1); y < H; y = next_row.fetch_add(1))
-      for (int x = 0; x < W; ++x) {
-        const std::uint16_t m = mask.at(x, y);
-        const float z = depth.at(x, y);
-        if (m == 0 || !std::isfinite(z)) continue;
-        out.at(x, y) = nearest_blocker(sv, fc, back_project(sv.camera, x, y, z), m, cand, groups);
-      }
   };
-  const int n_workers = std::clamp(threads, 1, std::max(1, H));
-  std::vector<std::thread> pool;
-  for (int w = 1; w < n_workers; ++w) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
+  std::vector<Scratch> scratch(std::size_t(std::clamp(threads, 1, std::max(1, H))));
+  parallel_for(
+      threads, std::size_t(H),
+      [&](std::size_t b, std::size_t e, int w) {
+        Scratch& s = scratch[std::size_t(w)];
+        for (int y = int(b); y < int(e); ++y)
+          for (int x = 0; x < W; ++x) {
+            const std::uint16_t m = mask.at(x, y);
+            const float z = depth.at(x, y);
+            if (m == 0 || !std::isfinite(z)) continue;
+            out.at(x, y) =
+                nearest_blocker(sv, fc, back_project(sv.camera, x, y, z), m, s.cand, s.groups);
+          }
+      },
+      1);
 }
 
 // Distance between segments [p0, p1] and [q0, q1] (closest points, clamped), metres.

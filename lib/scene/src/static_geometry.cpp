@@ -14,16 +14,8 @@ using namespace scene_detail;
 namespace {
 
 constexpr int kPaintingTexWidth = 64, kPaintingTexHeight = 48;  // texels
-// Random stream purpose for painting textures (ASCII "PTEX").
-constexpr std::uint64_t kPaintingTextureStream = 0x50544558u;
 // Exterior faces of walls that border no room.
 constexpr glm::vec3 kExteriorWallAlbedo{0.5f, 0.5f, 0.5f};
-
-std::uint64_t fnv1a(std::string_view s) {
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (unsigned char c : s) h = (h ^ c) * 0x100000001b3ull;
-  return h;
-}
 
 class MeshBuilder {
  public:
@@ -108,7 +100,7 @@ std::vector<glm::dvec2> rect(const glm::dvec2& c, const glm::dvec2& u, double a0
 // Procedural painting: a background and 3 to 8 coloured rectangles and discs, a pure function
 // of (scene seed, exhibit id).
 Image<std::uint8_t> painting_texture(std::uint64_t seed, const std::string& id) {
-  RandomStream rs(seed, fnv1a(id), kPaintingTextureStream);
+  RandomStream rs(seed, fnv1a(id), StreamPurpose::PaintingTexture);
   auto byte = [&] { return std::uint8_t(rs.next_u64() >> 56); };
   Image<std::uint8_t> img(kPaintingTexWidth, kPaintingTexHeight, 3);
   const std::uint8_t bg[3] = {byte(), byte(), byte()};

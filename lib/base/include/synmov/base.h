@@ -1,9 +1,10 @@
 // synmov base layer: what every other layer builds on and nothing in it knows of scenes or
-// rendering: errors and named invariants, CPU-independent maths, random streams, images
-// and hashes.
+// rendering: errors and named invariants, CPU-independent maths, random streams, images,
+// hashes and the one parallel-for.
 #pragma once
 
 #include "synmov/base/detmath.h"
 #include "synmov/base/error.h"
 #include "synmov/base/image.h"
+#include "synmov/base/parallel.h"
 #include "synmov/base/random.h"

@@ -1,4 +1,4 @@
-#include "thread_pool.h"
+#include "synmov/base/parallel.h"
 
 #include <algorithm>
 #include <chrono>
@@ -10,12 +10,12 @@
 #define SYNMOV_CPU_PAUSE() std::this_thread::yield()
 #endif
 
-namespace synmov::crowd {
+namespace synmov {
 
 namespace {
 // A worker spins this long for the next job before it sleeps: a crowd step is a few hundred
 // microseconds, so waking a sleeping thread each step would cost a good share of it, while a
-// caller doing other work between steps (rendering a frame) loses at most this much of a core.
+// caller doing other work between jobs (rendering a frame) loses at most this much of a core.
 // The caller waits as long for the last chunks before it yields. Scheduling only: results never
 // depend on it.
 constexpr auto kSpin = std::chrono::microseconds(50);
@@ -34,8 +34,8 @@ bool spin_until(Done&& done) {
     if (std::chrono::steady_clock::now() - t0 > kSpin) return done();
   }
 }
-// Chunks per worker: small enough to balance dense and sparse parts of a crowd, large enough
-// that taking one (an atomic add) is noise.
+// kAutoChunk: chunks per worker small enough to balance dense and sparse parts of a crowd, large
+// enough that taking one (an atomic add) is noise.
 constexpr std::size_t kChunksPerWorker = 8;
 constexpr std::size_t kMinChunk = 16;
 }  // namespace
@@ -86,9 +86,16 @@ void ThreadPool::worker_loop(int index) {
   }
 }
 
-void ThreadPool::run(int threads, std::size_t n, const Job& job) {
+void ThreadPool::run(int threads, std::size_t n, const Job& job, std::size_t chunk) {
+  if (n == 0) return;
   if (threads < 1) threads = 1;
-  if (threads == 1 || n < 2 * kMinChunk) {
+  if (chunk == kAutoChunk)
+    chunk =
+        n < 2 * kMinChunk ? n : std::max(kMinChunk, n / (std::size_t(threads) * kChunksPerWorker));
+  // No more workers than chunks; worker indices stay < threads.
+  const std::size_t n_chunks = (n + chunk - 1) / chunk;
+  if (std::size_t(threads) > n_chunks) threads = int(n_chunks);
+  if (threads == 1) {
     job(0, n, 0);
     return;
   }
@@ -99,7 +106,7 @@ void ThreadPool::run(int threads, std::size_t n, const Job& job) {
   job_ = &job;
   n_ = n;
   parts_ = threads;
-  chunk_ = std::max(kMinChunk, n / (std::size_t(threads) * kChunksPerWorker));
+  chunk_ = chunk;
   errors_.clear();
   next_chunk_.store(0, std::memory_order_relaxed);
   busy_.store(int(workers_.size()), std::memory_order_relaxed);
@@ -117,8 +124,15 @@ void ThreadPool::run(int threads, std::size_t n, const Job& job) {
   if (!errors_.empty()) {
     std::sort(errors_.begin(), errors_.end(),
               [](const auto& a, const auto& b) { return a.first < b.first; });
-    std::rethrow_exception(errors_.front().second);
+    const std::exception_ptr first = errors_.front().second;
+    errors_.clear();
+    std::rethrow_exception(first);
   }
 }
 
-}  // namespace synmov::crowd
+void parallel_for(int threads, std::size_t n, const ThreadPool::Job& job, std::size_t chunk) {
+  ThreadPool pool;
+  pool.run(threads, n, job, chunk);
+}
+
+}  // namespace synmov
