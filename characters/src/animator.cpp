@@ -69,7 +69,7 @@ void check_finite(double v, const char* what) {
 }
 
 glm::dmat3 rot_z(double a) {
-  const double c = std::cos(a), s = std::sin(a);
+  const double c = det::cos(a), s = det::sin(a);
   return glm::dmat3(glm::dvec3(c, s, 0), glm::dvec3(-s, c, 0), glm::dvec3(0, 0, 1));
 }
 
@@ -165,7 +165,7 @@ AnimClass select_class(glm::dvec2 v, AnimClass current, const ClassSelectionConf
   const bool was_moving = current != AnimClass::Idle;
   const bool moving = was_moving ? speed >= cfg.walk_to_idle : speed > cfg.idle_to_walk;
   if (!moving) return AnimClass::Idle;
-  const double phi = std::atan2(v.y, v.x);
+  const double phi = det::atan2(v.y, v.x);
   const double hw = cfg.sector_half_width;
   Sector sector = sector_of(current);
   if (!in_sector(sector, phi, hw, cfg.sector_hysteresis)) {
@@ -223,7 +223,7 @@ Animator::Animator(const CharacterModel& model, AnimatorConfig config)
 namespace {
 
 glm::dvec2 to_person(const CharacterInput& in) {
-  const double c = std::cos(in.heading), s = std::sin(in.heading);
+  const double c = det::cos(in.heading), s = det::sin(in.heading);
   return {c * in.velocity.x + s * in.velocity.y, -s * in.velocity.x + c * in.velocity.y};
 }
 
@@ -246,7 +246,7 @@ void check_input(const CharacterInput& in) {
 double legs_yaw_target(const CharacterModel& m, const AnimatorConfig& cfg, AnimClass c,
                        glm::dvec2 vp) {
   if (!cfg.align_legs_to_velocity || c == AnimClass::Idle || glm::length(vp) <= 0.0) return 0.0;
-  return wrap_angle(std::atan2(vp.y, vp.x) - m.classes[int(c)].motion_yaw);
+  return wrap_angle(det::atan2(vp.y, vp.x) - m.classes[int(c)].motion_yaw);
 }
 
 glm::quat approach(const glm::quat& cur, const glm::quat& target, double max_angle) {
@@ -354,8 +354,8 @@ JointRotations look_at(const glm::dvec3& position, double heading, const glm::dv
   // Targets closer than this (metres) to the eyes give no direction: keep looking ahead.
   constexpr double kMinDistance = 1e-6;
   if (!(glm::length(dp) > kMinDistance)) return previous ? *previous : out;
-  double yaw = std::atan2(dp.y, dp.x);
-  const double pitch = std::atan2(-dp.z, std::hypot(dp.x, dp.y));
+  double yaw = det::atan2(dp.y, dp.x);
+  const double pitch = det::atan2(-dp.z, det::hypot(dp.x, dp.y));
   // Straight behind (within this many radians of pi) the side is kept from the previous
   // rotation, so the choice does not flip between +pi and -pi.
   constexpr double kBehind = 1e-3;

@@ -97,16 +97,16 @@ void check_count(const Reader& r, std::int32_t v, std::int32_t lo, std::int32_t 
 glm::vec3 decode_normal(std::uint16_t n) {
   const double azimuth = double((n >> 8) & 0xff) * 2 * kPi / 256;
   const double zenith = double(n & 0xff) * 2 * kPi / 256;
-  return glm::vec3(float(std::cos(azimuth) * std::sin(zenith)),
-                   float(std::sin(azimuth) * std::sin(zenith)), float(std::cos(zenith)));
+  return glm::vec3(float(det::cos(azimuth) * det::sin(zenith)),
+                   float(det::sin(azimuth) * det::sin(zenith)), float(det::cos(zenith)));
 }
 
 std::uint16_t encode_normal(glm::vec3 n) {
   const double len = glm::length(glm::dvec3(n));
   if (!(len > 0) || !std::isfinite(len)) return 0;
   const glm::dvec3 u = glm::dvec3(n) / len;
-  const double zenith = std::acos(std::clamp(u.z, -1.0, 1.0));
-  const double azimuth = std::atan2(u.y, u.x);
+  const double zenith = det::acos(std::clamp(u.z, -1.0, 1.0));
+  const double azimuth = det::atan2(u.y, u.x);
   const int zen = int(std::lround(zenith * 256 / (2 * kPi))) & 0xff;
   const int azi = int(std::lround(azimuth * 256 / (2 * kPi))) & 0xff;
   return std::uint16_t((azi << 8) | zen);

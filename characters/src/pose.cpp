@@ -9,7 +9,7 @@ namespace synmov {
 namespace {
 
 glm::dmat3 rot_z(double a) {
-  const double c = std::cos(a), s = std::sin(a);
+  const double c = det::cos(a), s = det::sin(a);
   return glm::dmat3(glm::dvec3(c, s, 0), glm::dvec3(-s, c, 0), glm::dvec3(0, 0, 1));
 }
 

@@ -56,8 +56,8 @@ void add_ellipsoid(SurfaceBuilder& b, const glm::dvec3& centre, const glm::dmat3
     ring_start.push_back(b.count());
     for (int j = 0; j < slices; ++j) {
       const double ph = 2 * kPi * j / slices;
-      const glm::dvec3 l(radii.x * std::sin(th) * std::cos(ph),
-                         radii.y * std::sin(th) * std::sin(ph), radii.z * std::cos(th));
+      const glm::dvec3 l(radii.x * det::sin(th) * det::cos(ph),
+                         radii.y * det::sin(th) * det::sin(ph), radii.z * det::cos(th));
       const glm::dvec3 n(l.x / (radii.x * radii.x), l.y / (radii.y * radii.y),
                          l.z / (radii.z * radii.z));
       b.vertex(centre + axes * l, axes * n);
@@ -98,7 +98,7 @@ void add_tube(SurfaceBuilder& b, const std::vector<Ring>& rings, const glm::dvec
     start[i] = b.count();
     for (int j = 0; j < slices; ++j) {
       const double ph = 2 * kPi * j / slices;
-      const double c = std::cos(ph), s = std::sin(ph);
+      const double c = det::cos(ph), s = det::sin(ph);
       const glm::dvec3 p = rings[i].centre + rings[i].r_side * c * u + rings[i].r_front * s * w;
       const glm::dvec3 nn = (c / rings[i].r_side) * u + (s / rings[i].r_front) * w;
       b.vertex(p, nn);
@@ -138,7 +138,7 @@ std::vector<Ring> rings_along(const std::vector<glm::dvec3>& pts,
 }
 
 glm::dmat3 rot_y(double a) {
-  const double c = std::cos(a), s = std::sin(a);
+  const double c = det::cos(a), s = det::sin(a);
   return glm::dmat3(glm::dvec3(c, 0, -s), glm::dvec3(0, 1, 0), glm::dvec3(s, 0, c));
 }
 
@@ -190,7 +190,7 @@ void build_frame(CharacterModel& m, const PersonParams& pp, const Body& body, An
   const Gait g = gait_for(cls);
   const bool idle = cls == AnimClass::Idle;
   const double L = g.cycle * s, beta = g.stance;
-  const glm::dvec2 dir(std::cos(g.motion_yaw), std::sin(g.motion_yaw));
+  const glm::dvec2 dir(det::cos(g.motion_yaw), det::sin(g.motion_yaw));
   const double leg_len = body.thigh + body.shin;
   // Reach limit: a leg is never straightened beyond this fraction of its length, so the IK
   // always reaches the planted foot (which therefore never slides).
@@ -201,7 +201,7 @@ void build_frame(CharacterModel& m, const PersonParams& pp, const Body& body, An
     glm::dvec3 ankle;
     double pitch;
   } feet[2];
-  const double sway = idle ? 0.012 * s * std::sin(2 * kPi * phase) : 0.0;
+  const double sway = idle ? 0.012 * s * det::sin(2 * kPi * phase) : 0.0;
   for (int leg = 0; leg < 2; ++leg) {
     const double side = leg == 0 ? 1.0 : -1.0;  // left, right
     double along = 0, lift = 0, pitch = 0;
@@ -223,8 +223,8 @@ void build_frame(CharacterModel& m, const PersonParams& pp, const Body& body, An
       } else if (u < land) {
         const double tau = (u - lift_off) / (land - lift_off);
         along = a_back + (a_front - a_back) * tau;
-        lift = z1 + (g.lift * s - z1) * std::sin(kPi * tau);
-        pitch = -0.25 * std::sin(kPi * tau);  // toe up during the swing
+        lift = z1 + (g.lift * s - z1) * det::sin(kPi * tau);
+        pitch = -0.25 * det::sin(kPi * tau);  // toe up during the swing
       } else {
         along = a_front - L * (u - land);
         lift = z1 * (1.0 - (u - land) / step);
@@ -239,7 +239,8 @@ void build_frame(CharacterModel& m, const PersonParams& pp, const Body& body, An
   for (int leg = 0; leg < 2; ++leg) {
     const double side = leg == 0 ? 1.0 : -1.0;
     const glm::dvec2 d(feet[leg].ankle.x, feet[leg].ankle.y - (sway + side * body.hip_w));
-    const double r2 = std::pow(kMaxReach * leg_len, 2) - glm::dot(d, d);
+    const double reach = kMaxReach * leg_len;
+    const double r2 = reach * reach - glm::dot(d, d);
     SYNMOV_INVARIANT(r2 > 0, "procedural_gait_reachable");
     hip_z = std::min(hip_z, feet[leg].ankle.z + std::sqrt(r2));
   }
@@ -289,7 +290,7 @@ void build_frame(CharacterModel& m, const PersonParams& pp, const Body& body, An
     Surface& shirt = m.torso.surfaces[0];
     Surface& hands = m.torso.surfaces[1];
     SurfaceBuilder bsh(shirt, first, pp.mesh_detail), bh(hands, first, pp.mesh_detail);
-    const double breath = 1.0 + (idle ? 0.015 * std::sin(2 * kPi * phase) : 0.0);
+    const double breath = 1.0 + (idle ? 0.015 * det::sin(2 * kPi * phase) : 0.0);
     const std::vector<std::array<double, 3>> prof = {
         {-0.04, 0.15, 0.11}, {0.08, 0.145, 0.10}, {0.22, 0.13, 0.095}, {0.38, 0.165, 0.11},
         {0.49, 0.185, 0.10}, {0.55, 0.11, 0.08},  {0.60, 0.05, 0.05}};
@@ -304,15 +305,15 @@ void build_frame(CharacterModel& m, const PersonParams& pp, const Body& body, An
     for (int arm = 0; arm < 2; ++arm) {
       const double side = arm == 0 ? 1.0 : -1.0;
       // Arms swing opposite to the leg on the same side (the left leg is ahead at phase 0).
-      const double fwd = -side * g.arm_swing * std::cos(2 * kPi * phase);
+      const double fwd = -side * g.arm_swing * det::cos(2 * kPi * phase);
       const double flex = g.elbow + (fwd > 0 ? 0.2 * fwd : 0.0);
       constexpr double kAbduct = 0.08;  // radians the arms hang out from the body
       const glm::dvec3 shoulder(0, side * 0.17 * s * bw, 0.50 * s);
       const glm::dvec3 d1 =
-          glm::normalize(glm::dvec3(std::sin(fwd), side * kAbduct, -std::cos(fwd)));
+          glm::normalize(glm::dvec3(det::sin(fwd), side * kAbduct, -det::cos(fwd)));
       const glm::dvec3 elbow = shoulder + 0.29 * s * d1;
       const glm::dvec3 d2 =
-          glm::normalize(glm::dvec3(std::sin(fwd + flex), side * kAbduct, -std::cos(fwd + flex)));
+          glm::normalize(glm::dvec3(det::sin(fwd + flex), side * kAbduct, -det::cos(fwd + flex)));
       const glm::dvec3 wrist = elbow + 0.25 * s * d2;
       const double r0 = 0.05 * s * bw, r1 = 0.04 * s * bw, r2 = 0.032 * s * bw;
       bsh.begin();

@@ -421,8 +421,8 @@ struct FieldBuilder {
       if (!src.emits[k] && !src.emits[prev]) continue;
       const glm::dvec2 v = src.shape[k];
       const glm::dvec2 ep = v - src.shape[prev], en = src.shape[(k + 1) % n] - v;
-      const double a0 = std::atan2(-ep.x, ep.y);  // outward normal (ep.y, -ep.x)
-      double a1 = std::atan2(-en.x, en.y);
+      const double a0 = det::atan2(-ep.x, ep.y);  // outward normal (ep.y, -ep.x)
+      double a1 = det::atan2(-en.x, en.y);
       while (a1 < a0) a1 += kTwoPi;
       fan(v, a0, a1, 0, target, gens, source_owners, value);
     }
@@ -430,7 +430,7 @@ struct FieldBuilder {
 
   /// True when direction v leaves corner c into free space (outside its blocked arc).
   static bool leaves_free(const Corner& c, glm::dvec2 v) {
-    const double t = std::atan2(v.y, v.x);
+    const double t = det::atan2(v.y, v.x);
     const double rel = wrap_angle(t - c.blocked_from);  // along an edge counts as free
     return rel <= kAngleEps || rel >= c.blocked_to - c.blocked_from - kAngleEps ||
            rel >= kTwoPi - kAngleEps;
@@ -530,7 +530,7 @@ struct FieldBuilder {
       egen[k] = std::min(kMaxGeneration, parent[k] < 0 ? 1 : egen[parent[k]] + 1);
       const glm::dvec2 u = c.at - from[k];
       if (len(u) < kGeomEps) continue;
-      const double tu = wrap_angle(std::atan2(u.y, u.x));
+      const double tu = wrap_angle(det::atan2(u.y, u.x));
       const double b0 = wrap_angle(c.blocked_from), width = c.blocked_to - c.blocked_from;
       double a0, a1;
       if (wrap_angle(tu - b0) < width) {
@@ -635,7 +635,7 @@ DistanceField DistanceField::compute(std::shared_ptr<const FloorGrid> grid,
 double DistanceField::lambda(int i, int j) const {
   const int g = generation(i, j);
   if (g == kUnreached) return 0.0;
-  return std::pow(kappa_, double(g));
+  return det::pow(kappa_, double(g));
 }
 
 double DistanceField::distance_at(glm::dvec2 p) const {

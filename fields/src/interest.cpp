@@ -263,7 +263,7 @@ Leader::Leader(const MuseumFields& fields, const Scene& scene, const VisitorGrou
     prob.dwell.resize(n);
     prob.travel.assign(n + 1, std::vector<double>(n + 1, 0.0));
     prob.budget = group.time_budget;
-    const double enjoy = std::exp(-params.stop_distance * params.stop_distance /
+    const double enjoy = det::exp(-params.stop_distance * params.stop_distance /
                                   (2.0 * params.sigma * params.sigma));
     std::vector<glm::dvec2> at(n + 1);
     for (int i = 0; i < n; ++i) at[i] = fields.exhibit_field(i).source().stand;
@@ -318,7 +318,7 @@ void Leader::step(double dt) {
   for (std::size_t i = 0; i < eta_.size(); ++i) {
     const double d = fields_->exhibit_field(i).distance_at(x_);
     if (!std::isfinite(d)) continue;
-    eta_[i] = std::max(0.0, eta_[i] - rate_[i] * std::exp(-d * d / s2) * dt);
+    eta_[i] = std::max(0.0, eta_[i] - rate_[i] * det::exp(-d * d / s2) * dt);
   }
   const double step = group_.speed * dt;
   if (mode_ == LeaderMode::Visiting && group_.strategy != VisitStrategy::Casual &&

@@ -97,7 +97,7 @@ Image<std::uint8_t> render_field(const DistanceField& field, int max_side) {
     const double d = field.values()[k];
     if (!std::isfinite(d)) return kUnreached;
     const double lam = field.lambda(k % g.nx(), k / g.nx());
-    const double t = std::pow(std::clamp(lam / (1.0 + d), 0.0, 1.0), kShadeGamma);
+    const double t = det::pow(std::clamp(lam / (1.0 + d), 0.0, 1.0), kShadeGamma);
     Rgb c;
     for (int q = 0; q < 3; ++q)
       c[q] = std::uint8_t(std::lround(kFloor[q] + t * (kStrong[q] - kFloor[q])));

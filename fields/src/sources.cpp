@@ -95,7 +95,7 @@ FieldSource exhibit_source(const FloorGrid& g, std::size_t index) {
   src.id = ex.id;
   glm::dvec2 prefer = ex.at;
   if (ex.kind == ExhibitKind::Pedestal) {
-    const glm::dvec2 u(std::cos(ex.yaw), std::sin(ex.yaw));
+    const glm::dvec2 u(det::cos(ex.yaw), det::sin(ex.yaw));
     src.shape = make_box(ex.at, u, -ex.size.x / 2 - r, ex.size.x / 2 + r, -ex.size.y / 2 - r,
                          ex.size.y / 2 + r);
     src.emits.assign(4, true);

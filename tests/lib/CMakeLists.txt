@@ -2,6 +2,7 @@ synmov_test(lib_test
   SOURCES
     test_main.cpp
     core_test.cpp
+    detmath_test.cpp
     floor_plan_test.cpp
     parallel_test.cpp
     scene_loader_test.cpp

@@ -37,8 +37,8 @@ namespace synmov {
 // Quaternions
 
 /// Spherical linear interpolation along the shortest arc between two unit quaternions; t in
-/// [0, 1]. Built on glm::slerp (which flips one input when the dot product is negative and
-/// falls back to a linear blend for tiny angles) and renormalised, so the result is unit length
+/// [0, 1]. Computed in double with synmov::det (one input flipped when the dot product is
+/// negative, a linear blend for tiny angles) and renormalised, so the result is unit length
 /// to float precision for antipodal, identical and nearly identical inputs. q and -q give q.
 glm::quat slerp_shortest(const glm::quat& a, const glm::quat& b, float t);
 

@@ -30,10 +30,10 @@ double RandomStream::uniform(double lo, double hi) {
 }
 
 double RandomStream::normal() {
-  // 1 - u in (0, 1] keeps log finite.
+  // 1 - u in (0, 1] keeps log finite; det:: so the numbers are the same with every libm.
   const double u1 = 1.0 - uniform();
   const double u2 = uniform();
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+  return std::sqrt(-2.0 * det::log(u1)) * det::cos(2.0 * std::numbers::pi * u2);
 }
 
 }  // namespace synmov

@@ -11,13 +11,13 @@ std::uint8_t linear_to_srgb8(float linear) {
   if (!(linear > 0.0f)) return 0;
   if (linear >= 1.0f) return 255;
   const double l = linear;
-  const double s = l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 1.0 / 2.4) - 0.055;
+  const double s = l <= 0.0031308 ? 12.92 * l : 1.055 * det::pow(l, 1.0 / 2.4) - 0.055;
   return std::uint8_t(std::floor(s * 255.0 + 0.5));
 }
 
 float srgb8_to_linear(std::uint8_t byte) {
   const double s = byte / 255.0;
-  return float(s <= 0.04045 ? s / 12.92 : std::pow((s + 0.055) / 1.055, 2.4));
+  return float(s <= 0.04045 ? s / 12.92 : det::pow((s + 0.055) / 1.055, 2.4));
 }
 
 const std::array<float, 256>& srgb8_thresholds() {

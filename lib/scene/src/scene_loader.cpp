@@ -416,7 +416,7 @@ void parse_camera(const Reader& rd, const json& j, const std::string& path, Came
       rd.fail(child(path, "look_at"), "view direction is parallel to world up (+z); tilt it");
     cam.look_at(pos, target);
     const double pi = 3.14159265358979323846;
-    cam.fx = cam.fy = 0.5 * cam.width / std::tan(0.5 * hfov * pi / 180.0);
+    cam.fx = cam.fy = 0.5 * cam.width / det::tan(0.5 * hfov * pi / 180.0);
     cam.cx = 0.5 * (cam.width - 1);
     cam.cy = 0.5 * (cam.height - 1);
   }

@@ -1,10 +1,13 @@
-// synmov base: exp, sin, cos and atan2 written out in plain double arithmetic (IEEE add, multiply,
-// divide only; no FMA: -ffp-contract=off), so every output computed with them is the same bits on
-// every x86-64 CPU. glibc picks FMA or non-FMA code paths for these functions at run time by CPU,
-// and the two may round differently in the last bit. Accuracy: a few ulp, far below what the
-// dynamics can tell apart.
+// synmov base: exp, log, pow, sin, cos, tan, atan2, asin, acos and hypot written out in plain
+// double arithmetic (IEEE add, multiply, divide, sqrt only; no FMA: -ffp-contract=off), so every
+// output computed with them is the same bits on every CPU and libc. glibc picks FMA or non-FMA
+// code paths for these functions at run time by CPU, and the two may round differently in the
+// last bit; other libcs differ more. Accuracy: a few ulp (tests/lib/detmath_test.cpp measures it
+// against libm), far below anything an output can tell apart. sqrt, floor, ceil, fmod, fabs,
+// remainder are correctly rounded in IEEE 754 and need no replacement.
 #pragma once
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -53,6 +56,59 @@ inline double exp(double x) {
   if (ki > 1023) return p * pow2(1023) * pow2(ki - 1023);
   if (ki < -1022) return p * pow2(-1022) * pow2(ki + 1022);
   return p * pow2(ki);
+}
+
+/// Natural logarithm: log(NaN or x < 0) = NaN, log(+-0) = -inf, log(inf) = inf; subnormals
+/// exact. x = 2^k m with m in [sqrt(1/2), sqrt(2)), f = m - 1 (exact), s = f / (2 + f), then
+/// log(1 + f) = f - f^2/2 + s (f^2/2 + R) with R = 2 s^2/3 + 2 s^4/5 + ... to s^22 (|s| < 0.172:
+/// truncation < 1e-18 relative), and k ln 2 in two parts. Error < 2 ulp.
+inline double log(double x) {
+  if (std::isnan(x) || x < 0) return std::numeric_limits<double>::quiet_NaN();
+  if (x == 0) return -std::numeric_limits<double>::infinity();
+  if (x == std::numeric_limits<double>::infinity()) return x;
+  int k = 0;
+  if (x < std::numeric_limits<double>::min()) {  // subnormal: scale by 2^54 exactly
+    x *= 0x1p54;
+    k = -54;
+  }
+  const std::uint64_t bits = std::bit_cast<std::uint64_t>(x);
+  k += int(bits >> 52) - 1023;
+  double m = std::bit_cast<double>((bits & 0x000fffffffffffffull) | 0x3ff0000000000000ull);
+  if (m > 1.4142135623730951) {  // m / 2 and k + 1: exact
+    m *= 0.5;
+    ++k;
+  }
+  constexpr double kLn2Hi = 6.93147180369123816490e-01;  // 32 significant bits: k * hi exact
+  constexpr double kLn2Lo = 1.90821492927058770002e-10;
+  const double f = m - 1.0;  // exact (Sterbenz)
+  const double s = f / (2.0 + f), z = s * s, hfsq = 0.5 * f * f;
+  double r = 2.0 / 23.0;
+  for (int j = 21; j >= 3; j -= 2) r = r * z + 2.0 / j;
+  r *= z;
+  const double dk = double(k);
+  return dk * kLn2Hi - ((hfsq - (s * (hfsq + r) + dk * kLn2Lo)) - f);
+}
+
+/// x^y with the IEEE special cases (pow(x, 0) = 1, pow(1, y) = 1, NaN in gives NaN out; x < 0
+/// only for integer y, else NaN; pow(+-0, y) = +0 or +inf, the sign of zero not kept). Computed
+/// as exp(y log x): the roundings of log x and y log x make the relative error up to
+/// (4 + 2 |y ln x|) ulp: 16 ulp at most on the sRGB curves (|y ln x| < 6), about 1e-13 for
+/// decay factors near 1e-100.
+inline double pow(double x, double y) {
+  if (y == 0 || x == 1) return 1.0;
+  if (std::isnan(x) || std::isnan(y)) return std::numeric_limits<double>::quiet_NaN();
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  double sign = 1.0;
+  if (x < 0) {
+    if (round_nearest(y) != y && std::abs(y) < 0x1p52)
+      return std::numeric_limits<double>::quiet_NaN();
+    // An odd integer y keeps the sign (|y| >= 2^53 is even).
+    if (std::abs(y) < 0x1p53 && std::fmod(y, 2.0) != 0) sign = -1.0;
+    x = -x;
+  }
+  if (x == 0) return y > 0 ? sign * 0.0 : sign * kInf;
+  if (x == kInf) return y > 0 ? sign * kInf : sign * 0.0;
+  return sign * exp(y * log(x));
 }
 
 namespace detail {
@@ -125,6 +181,13 @@ inline double cos(double x) {
   return c;
 }
 
+/// tan x = sin x / cos x (same range as sincos); error < 3 ulp.
+inline double tan(double x) {
+  double s, c;
+  sincos(x, s, c);
+  return s / c;
+}
+
 /// atan2(y, x) in (-pi, pi]; atan2(0, 0) = 0. atan of t in [0, 1] through atan(t) = pi/4 +
 /// atan((t - 1) / (t + 1)) above tan(pi/8), then the Taylor series (|u| <= 0.4143: 24 terms).
 inline double atan2(double y, double x) {
@@ -147,6 +210,38 @@ inline double atan2(double y, double x) {
   if (swap) a = kPio2 - a;
   if (x < 0) a = kPi - a;
   return y < 0 ? -a : a;
+}
+
+/// asin x in [-pi/2, pi/2] as atan2(x, sqrt((1 - x)(1 + x))) (1 - x exact near 1, so no loss
+/// at the ends); NaN for |x| > 1.
+inline double asin(double x) {
+  if (!(std::abs(x) <= 1)) return std::numeric_limits<double>::quiet_NaN();
+  return atan2(x, std::sqrt((1.0 - x) * (1.0 + x)));
+}
+
+/// acos x in [0, pi] as atan2(sqrt((1 - x)(1 + x)), x); NaN for |x| > 1.
+inline double acos(double x) {
+  if (!(std::abs(x) <= 1)) return std::numeric_limits<double>::quiet_NaN();
+  return atan2(std::sqrt((1.0 - x) * (1.0 + x)), x);
+}
+
+/// sqrt(x^2 + y^2) without overflow or underflow on the way (exact power-of-two scaling of the
+/// far ranges); inf if either is infinite, else NaN if either is NaN. Error < 1.5 ulp.
+inline double hypot(double x, double y) {
+  x = std::abs(x), y = std::abs(y);
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  if (x == kInf || y == kInf) return kInf;
+  if (std::isnan(x) || std::isnan(y)) return std::numeric_limits<double>::quiet_NaN();
+  const double big = std::max(x, y);
+  double scale = 1.0;
+  if (big > 0x1p500) {
+    scale = 0x1p600;
+    x *= 0x1p-600, y *= 0x1p-600;
+  } else if (big < 0x1p-500) {
+    scale = 0x1p-600;
+    x *= 0x1p600, y *= 0x1p600;
+  }
+  return scale * std::sqrt(x * x + y * y);
 }
 
 }  // namespace synmov::det
