@@ -6,6 +6,7 @@
 #include <limits>
 #include <numbers>
 
+#include "synmov/base/detmath.h"
 #include "synmov/base/geometry2d.h"
 #include "synmov/fields.h"
 
@@ -25,7 +26,9 @@ inline double wrap_angle(double a) {
   return a;
 }
 inline glm::dvec2 dir(double a) {
-  return {std::cos(a), std::sin(a)};
+  double s, c;
+  det::sincos(a, s, c);
+  return {c, s};
 }
 
 }  // namespace synmov::fields::detail

@@ -290,9 +290,9 @@ FloorGrid::FloorGrid(const FloorPlan& plan, std::span<const Exhibit> exhibits,
           const glm::dvec2 a = poly[k], b = poly[(k + 1) % poly.size()];
           if (geo::point_segment_distance(v, a, b) > kGeomEps) continue;
           if (geo::length(a - v) > kGeomEps)
-            angles.push_back(wrap_angle(std::atan2(a.y - v.y, a.x - v.x)));
+            angles.push_back(wrap_angle(det::atan2(a.y - v.y, a.x - v.x)));
           if (geo::length(b - v) > kGeomEps)
-            angles.push_back(wrap_angle(std::atan2(b.y - v.y, b.x - v.x)));
+            angles.push_back(wrap_angle(det::atan2(b.y - v.y, b.x - v.x)));
         }
       };
       for (const Obstacle& q : obstacles_) add_edges(q.shape);

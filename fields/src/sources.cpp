@@ -95,9 +95,8 @@ FieldSource exhibit_source(const FloorGrid& g, std::size_t index) {
   src.id = ex.id;
   glm::dvec2 prefer = ex.at;
   if (ex.kind == ExhibitKind::Pedestal) {
-    const glm::dvec2 u(std::cos(ex.yaw), std::sin(ex.yaw));
-    src.shape = geo::box(ex.at, u, -ex.size.x / 2 - r, ex.size.x / 2 + r, -ex.size.y / 2 - r,
-                         ex.size.y / 2 + r);
+    const PedestalFootprint f = pedestal_footprint(ex);
+    src.shape = geo::box(f.centre, f.u, -f.half.x - r, f.half.x + r, -f.half.y - r, f.half.y + r);
     src.emits.assign(4, true);
   } else {
     const PaintingWall w = find_painting_wall(g.plan(), ex);

@@ -37,8 +37,8 @@ namespace synmov {
 // Quaternions
 
 /// Spherical linear interpolation along the shortest arc between two unit quaternions; t in
-/// [0, 1]. Built on glm::slerp (which flips one input when the dot product is negative and
-/// falls back to a linear blend for tiny angles) and renormalised, so the result is unit length
+/// [0, 1]. Computed in double with synmov::det (one input flipped when the dot product is
+/// negative, a linear blend for tiny angles) and renormalised, so the result is unit length
 /// to float precision for antipodal, identical and nearly identical inputs. q and -q give q.
 glm::quat slerp_shortest(const glm::quat& a, const glm::quat& b, float t);
 
@@ -138,7 +138,7 @@ void validate_model(const CharacterModel& model);
 // ---------------------------------------------------------------------------------------------
 // Built-in procedural person
 
-/// Per-person parameters, drawn from RandomStream(seed, person_id, kPersonParamsStream).
+/// Per-person parameters, drawn from RandomStream(seed, person_id, StreamPurpose::PersonParams).
 struct PersonParams {
   double height = 1.75;  ///< metres, [1.50, 1.95]
   double build = 1.0;    ///< width factor, [0.85, 1.20]
@@ -149,7 +149,6 @@ struct PersonParams {
   /// triangles, 0.5 about 700, 2 about 8 000. [0.25, 4].
   double mesh_detail = 1.0;
 };
-inline constexpr std::uint64_t kPersonParamsStream = 0x70657273;  // "pers"
 
 PersonParams draw_person_params(std::uint64_t seed, std::uint64_t person_id);
 

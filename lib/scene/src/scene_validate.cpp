@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "scene_internal.h"
+#include "synmov/base/detmath.h"
 #include "synmov/base/geometry2d.h"
 #include "synmov/scene/plan_layout.h"
 
@@ -40,9 +41,9 @@ double corner_clearance(const glm::dvec2& v, const glm::dvec2& along_edge, const
                         double half_t, bool ccw_from_edge) {
   const glm::dvec2 a = along_edge - v, b = other - v;
   const double c = a.x * b.y - a.y * b.x, d = glm::dot(a, b);
-  double theta = std::atan2(ccw_from_edge ? c : -c, d);
+  double theta = det::atan2(ccw_from_edge ? c : -c, d);
   if (theta <= 0.0) theta += 2.0 * 3.14159265358979323846;
-  const double tn = std::tan(0.5 * theta);
+  const double tn = det::tan(0.5 * theta);
   return tn > 0.0 ? std::max(half_t, half_t / tn) : half_t;
 }
 
