@@ -211,3 +211,15 @@ TEST_SUITE("lib") {
       CHECK(synmov::linear_to_srgb8(synmov::srgb8_to_linear(std::uint8_t(b))) == b);
   }
 }
+
+TEST_SUITE("lib") {
+  TEST_CASE("channel lists: names combine, all is every channel, an unknown name is refused") {
+    using namespace synmov;
+    CHECK(parse_channels("rgb,depth") == (kChannelRgb | kChannelDepth));
+    CHECK(parse_channels("all") == (kChannelRgb | kChannelDepth | kChannelInstance |
+                                    kChannelObject | kChannelShadow | kChannelLabels));
+    CHECK(parse_channels("labels,all") == kAllChannels);
+    CHECK_THROWS_WITH_AS(parse_channels("rgb,mask"), doctest::Contains("unknown channel 'mask'"),
+                         Error);
+  }
+}

@@ -64,7 +64,7 @@ ChannelMask parse_channels(std::string_view list) {
     else if (name == "labels")
       mask |= kChannelLabels;
     else if (name == "all")
-      mask |= kChannelRgb | kChannelDepth | kChannelInstance | kChannelObject;
+      mask |= kAllChannels;
     else
       throw Error("unknown channel '" + std::string(name) +
                   "' (known: rgb, depth, instance, object, shadow, labels, all)");

@@ -21,7 +21,11 @@ enum Channel : std::uint32_t {
   kChannelLabels = 1u << 5,    ///< uint8 CDnet 2014 labels (0, 50, 85, 170, 255)
 };
 using ChannelMask = std::uint32_t;
-/// Parses "rgb,depth,instance,object,shadow,labels". Throws Error on an unknown name.
+/// Every channel above (what "all" names).
+inline constexpr ChannelMask kAllChannels = kChannelRgb | kChannelDepth | kChannelInstance |
+                                            kChannelObject | kChannelShadow | kChannelLabels;
+/// Parses "rgb,depth,instance,object,shadow,labels" (any of them, comma-separated) or "all"
+/// (kAllChannels). Throws Error on an unknown name.
 ChannelMask parse_channels(std::string_view list);
 
 struct RenderOptions {
