@@ -369,9 +369,13 @@ PersonParams draw_person_params(std::uint64_t seed, std::uint64_t person_id) {
                                         {0.35f, 0.35f, 0.35f},
                                         {0.30f, 0.08f, 0.03f}};
   p.hair = kHair[rs.next_u64() % 5];
+  // Draws in r, g, b order, each its own statement: the order in which a function's arguments
+  // are evaluated is unspecified (g++ and clang++ differ), so draws are never arguments.
   auto colour = [&](double lo, double hi) {
-    return glm::vec3(float(rs.uniform(lo, hi)), float(rs.uniform(lo, hi)),
-                     float(rs.uniform(lo, hi)));
+    const float r = float(rs.uniform(lo, hi));
+    const float g = float(rs.uniform(lo, hi));
+    const float b = float(rs.uniform(lo, hi));
+    return glm::vec3(r, g, b);
   };
   p.shirt = colour(0.03, 0.8);
   p.trousers = colour(0.02, 0.35);

@@ -193,3 +193,23 @@ TEST_SUITE("characters") {
     CHECK(hmax - hmin > 0.2);
   }
 }
+
+TEST_SUITE("characters") {
+  TEST_CASE("person parameters take their draws in the documented order, whatever the compiler") {
+    // The stream's draws, in order: height (normal), build, skin tone, hair, then shirt r, g, b,
+    // trousers r, g, b, shoes r, g, b, hair volume. Random draws as arguments of one call come out
+    // in a compiler-chosen order (g++ and clang++ differ), which this test would catch.
+    for (std::uint64_t id : {1u, 7u, 42u}) {
+      const synmov::PersonParams p = synmov::draw_person_params(99, id);
+      synmov::RandomStream rs(99, id, synmov::StreamPurpose::PersonParams);
+      (void)rs.normal();
+      (void)rs.uniform();
+      (void)rs.uniform();
+      (void)rs.next_u64();
+      const float r = float(rs.uniform(0.03, 0.8));
+      const float g = float(rs.uniform(0.03, 0.8));
+      const float b = float(rs.uniform(0.03, 0.8));
+      CHECK(p.shirt == glm::vec3(r, g, b));
+    }
+  }
+}
