@@ -64,6 +64,12 @@ Rejection with(const char* pointer, const json& value) {
   return rejection(j.dump());
 }
 
+std::string with_value(const char* pointer, const json& value) {
+  json j = base();
+  j[json::json_pointer(pointer)] = value;
+  return j.dump();
+}
+
 Rejection without(const char* pointer) {
   json j = base();
   const json::json_pointer p(pointer);
@@ -190,7 +196,13 @@ TEST_SUITE("lib") {
   }
 
   TEST_CASE("numbers out of range are rejected with the limit") {
-    CHECK_REJECTED(with("/fps", -1), "/fps", "must be > 0");
+    CHECK_REJECTED(with("/fps", -1), "/fps", "fps must be in [1, 1000] (got -1)");
+    // A step of 1e300 s once threw people out of the world and aborted inside Embree.
+    CHECK_REJECTED(with("/fps", 1e-300), "/fps",
+                   "fps must be in [1, 1000] (got 1e-300): people are stepped once a frame, and "
+                   "a step longer than 1 s walks them through walls");
+    CHECK_REJECTED(with("/fps", 0.5), "/fps", "fps must be in [1, 1000]");
+    CHECK_REJECTED(with("/fps", 1001), "/fps", "fps must be in [1, 1000]");
     CHECK_REJECTED(with("/exhibits/0/albedo", json::array({0.5, 1.5, 0.5})), "/exhibits/0/albedo/1",
                    "must be <= 1");
     CHECK_REJECTED(with("/floor_plan/rooms/0/polygon/1", json::array({1e5, 0})),
@@ -235,6 +247,85 @@ TEST_SUITE("lib") {
     CHECK_REJECTED(with("/cameras/1/id", "c"), "/cameras/1/id", "duplicate id");
     CHECK_REJECTED(with("/floor_plan/doors/1/id", "d"), "/floor_plan/doors/1/id", "duplicate id");
     CHECK_REJECTED(with("/exhibits/0/id", "has/slash"), "/exhibits/0/id", "may only contain");
+  }
+
+  TEST_CASE("ids that would name a folder outside the output are refused") {
+    // Camera ids become folders under --out: ".." once wrote a render into the folder above.
+    const Rejection dotdot = with("/cameras/0/id", "..");
+    CHECK(dotdot.what ==
+          "test.json: /cameras/0/id: id '..' must not start with '.' (ids become file and folder "
+          "names)");
+    CHECK_REJECTED(with("/cameras/0/id", "."), "/cameras/0/id", "id '.' must not start with '.'");
+    CHECK_REJECTED(with("/cameras/1/id", ".hidden"), "/cameras/1/id", "must not start with '.'");
+    CHECK_REJECTED(with("/cameras/0/id", "a/b"), "/cameras/0/id",
+                   "id 'a/b' may only contain letters, digits, '_', '-' and '.'");
+    CHECK_REJECTED(with("/cameras/0/id", "a\\b"), "/cameras/0/id", "may only contain");
+    CHECK_REJECTED(with("/cameras/0/id", std::string("a\0b", 3)), "/cameras/0/id",
+                   "id 'a\\x00b' may only contain");
+    CHECK_REJECTED(with("/cameras/0/id", "\x1b[31m"), "/cameras/0/id", "id '\\x1b[31m' may");
+    CHECK_REJECTED(with("/cameras/0/id", ""), "/cameras/0/id", "id must not be empty");
+    CHECK_REJECTED(with("/groups/0/id", ".."), "/groups/0/id", "must not start with '.'");
+    CHECK(synmov::id_problem("cam_1.left-2") == "");
+    CHECK(synmov::id_problem("..") != "");
+    CHECK(synmov::id_problem(std::string(65, 'a')) == "id is 65 bytes; the limit is 64");
+    // Scenes built in code meet the same rule in the validator.
+    synmov::Scene s = synmov::parse_scene(kBase, "test.json");
+    s.cameras[0].id = "..";
+    try {
+      synmov::build_static_geometry(s);
+      FAIL("accepted camera id '..'");
+    } catch (const synmov::SceneError& e) {
+      CHECK(e.json_path() == "/cameras/0/id");
+      CHECK(e.reason() == "id '..' must not start with '.' (ids become file and folder names)");
+    }
+  }
+
+  TEST_CASE("more people than 16-bit instance ids can name are refused") {
+    // Groups' visitors take ids 1.., placed people the next ones; 65535 is the last id.
+    json j = base();
+    j["groups"] = json::array();
+    for (int i = 0; i < 66; ++i)
+      j["groups"].push_back(
+          {{"id", "g" + std::to_string(i)}, {"size", 1000}, {"entry_door", "front"}});
+    const Rejection over = rejection(j.dump());
+    CHECK(over.path == "/groups/65/size");
+    CHECK(over.reason ==
+          "the scene has more than 65535 people (group sizes plus placed people): instance ids "
+          "are 16 bit");
+    // 65 groups of 1000 and one of 534 leave exactly one id: the placed person takes it.
+    j["groups"][65]["size"] = 534;
+    CHECK_NOTHROW(synmov::parse_scene(j.dump(), "test.json"));
+    j["groups"][65]["size"] = 535;
+    const Rejection placed = rejection(j.dump());
+    CHECK(placed.path == "/people/0");
+    CHECK(placed.reason.find("more than 65535 people") != std::string::npos);
+  }
+
+  TEST_CASE("a UTF-8 byte order mark before the scene is skipped") {
+    // RFC 8259 section 8.1 lets a parser ignore a leading BOM; editors on Windows write one.
+    const synmov::Scene plain = synmov::parse_scene(kBase, "test.json");
+    const synmov::Scene bom = synmov::parse_scene(std::string("\xef\xbb\xbf") + kBase, "test.json");
+    CHECK(bom.cameras.size() == plain.cameras.size());
+    CHECK(bom.name == plain.name);
+    // Anywhere else it is not JSON.
+    CHECK_REJECTED(rejection(std::string(" \xef\xbb\xbf") + kBase), "", "JSON syntax error");
+  }
+
+  TEST_CASE("a light inside a wall is refused") {
+    // x = 5 is the wall the two rooms share; 0.05 m off its centre line is inside the 0.2 m wall.
+    CHECK_REJECTED(with("/lights/0/position", json::array({4.95, 2, 2})), "/lights/0/position",
+                   "light 'l' at (4.95, 2, 2) is inside a wall (closer than half the wall "
+                   "thickness to a wall centre line)");
+    CHECK_NOTHROW(synmov::parse_scene(with_value("/lights/0/position", json::array({4.8, 2, 2})),
+                                      "test.json"));
+  }
+
+  TEST_CASE("a group whose tastes name no exhibit is refused; empty tastes like every one") {
+    CHECK_REJECTED(with("/groups/0/tastes", json{{"opera", 1.0}}), "/groups/0/tastes",
+                   "group 'g' likes no exhibit: no exhibit has a label among its tastes (opera) "
+                   "with a weight > 0");
+    CHECK_REJECTED(with("/groups/0/tastes", json{{"x", 0.0}}), "/groups/0/tastes", "likes no");
+    CHECK_NOTHROW(synmov::parse_scene(with_value("/groups/0/tastes", json::object()), "test.json"));
   }
 
   TEST_CASE("room outlines must be simple polygons with area") {

@@ -24,6 +24,13 @@ inline constexpr std::size_t kMaxIdLength = 64;             ///< characters of a
 inline constexpr std::size_t kMaxNameLength = 256;          ///< characters of the scene name
 inline constexpr double kMaxCoordinate = 1.0e4;             ///< |x|, |y|, |z| in metres
 inline constexpr double kMaxIntensity = 1.0e6;              ///< light / ambient RGB, linear units
+/// Frames per second: people are stepped once a frame (dt = 1 / fps), and a step longer than
+/// 1 s lets a walker cross a room between two looks at its neighbours (at fps 1e-300 it crossed
+/// the world and Embree aborted).
+inline constexpr double kMinFps = 1.0;
+inline constexpr double kMaxFps = 1000.0;
+/// People in a scene (group sizes plus placed people): instance ids are 16 bit, 0 = nobody.
+inline constexpr long kMaxPeople = 65535;
 
 // Tolerances (the on-wall tolerance is synmov::kOnWallTolerance, synmov/scene/plan_layout.h).
 inline constexpr double kOrthonormalTolerance = 1e-6;  ///< max |R R^T - I| entry
@@ -32,6 +39,10 @@ inline constexpr double kDoorClearance = 0.3;  ///< metres kept free of pedestal
 inline constexpr double kPaintingThickness = 0.02;  ///< metres, paintings stand off the wall face
 inline constexpr double kPersonRadius = 0.25;       ///< metres, people placements clear walls
 inline constexpr double kMaxSpeed = 10.0;           ///< metres per second
+
+/// `text` with every byte outside printable ASCII written as \xHH: what a hostile file puts in
+/// a string (NUL, a terminal escape sequence) never reaches the terminal through a message.
+std::string printable(std::string_view text);
 
 /// Escapes a JSON pointer reference token ("~" -> "~0", "/" -> "~1").
 std::string pointer_token(std::string_view key);

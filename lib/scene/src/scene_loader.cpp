@@ -156,8 +156,9 @@ class DomBuilder final : public nlohmann::json_sax<json> {
 class Reader {
  public:
   explicit Reader(std::string file) : file_(std::move(file)) {}
-  [[noreturn]] void fail(const std::string& path, std::string reason) const {
-    throw SceneError(file_, path, std::move(reason));
+  // Reasons quote the file's keys and strings: escaped, so they cannot drive the terminal.
+  [[noreturn]] void fail(const std::string& path, const std::string& reason) const {
+    throw SceneError(file_, printable(path), printable(reason));
   }
   const std::string& file() const { return file_; }
 
@@ -238,13 +239,10 @@ class Reader {
                      std::to_string(max_len));
     return s;
   }
-  // Ids name objects ("exhibit/<id>") and files, so they are restricted to [A-Za-z0-9_.-].
+  // Ids name objects ("exhibit/<id>") and files: synmov::id_problem says which are allowed.
   std::string id(const json& j, const std::string& path) const {
     std::string s = string(j, path, kMaxIdLength);
-    if (s.empty()) fail(path, "id must not be empty");
-    for (char c : s)
-      if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))
-        fail(path, "id '" + s + "' may only contain letters, digits, '_', '-' and '.'");
+    if (std::string problem = id_problem(s); !problem.empty()) fail(path, std::move(problem));
     return s;
   }
   template <int N>
@@ -451,9 +449,9 @@ void parse_group(const Reader& rd, const json& j, const std::string& path, Visit
       rd.fail(child(path, "strategy"),
               "unknown strategy '" + v + "' (casual, time_limited, planned)");
   }
-  g.entry_time = rd.number_or(j, path, "entry_time", g.entry_time, 0.0, 1e6);
+  g.entry_time = rd.number_or(j, path, "entry_time", g.entry_time, 0.0, kMaxSceneSeconds);
   g.entry_door = rd.id(rd.required(j, path, "entry_door"), child(path, "entry_door"));
-  g.time_budget = rd.number_or(j, path, "time_budget", g.time_budget, 0.0, 1e6, true);
+  g.time_budget = rd.number_or(j, path, "time_budget", g.time_budget, 0.0, kMaxSceneSeconds, true);
   g.speed = rd.number_or(j, path, "speed", g.speed, 0.0, kMaxSpeed, true);
 }
 
@@ -507,7 +505,8 @@ Scene parse_scene(std::string_view text, std::string_view source_name) {
       rd.fail("/seed", "seed must be an integer in [0, 2^64)");
     s.seed = seed->get<std::uint64_t>();
   }
-  s.fps = rd.number_or(root, "", "fps", s.fps, 0.0, 1000.0, true);
+  // The range (and why) is the validator's: scenes built in code pass there too.
+  if (const json* f = rd.optional(root, "fps")) s.fps = rd.number(*f, "/fps");
   s.ambient = rd.colour(root, "", "ambient", s.ambient, kMaxIntensity);
 
   const json& fp = rd.required(root, "", "floor_plan");

@@ -10,6 +10,7 @@
 #include "scene_internal.h"
 #include "synmov/base/detmath.h"
 #include "synmov/base/geometry2d.h"
+#include "synmov/scene/loader.h"
 #include "synmov/scene/plan_layout.h"
 
 namespace synmov::scene_detail {
@@ -87,10 +88,12 @@ class Validator {
   Scene& s_;
   FloorPlan& plan_;
   double t_;
-  PlanLayout layout_;  // computed once the rooms are valid and counter-clockwise
+  PlanLayout layout_;        // computed once the rooms are valid and counter-clockwise
+  mutable long people_ = 0;  // people counted so far (groups, then placed people)
 
+  // Labels and taste keys are free text from the file: escaped like the loader's messages.
   [[noreturn]] void fail(const std::string& path, const std::string& reason) const {
-    throw SceneError(s_.source, path, reason);
+    throw SceneError(s_.source, printable(path), printable(reason));
   }
 
   template <class T>
@@ -101,7 +104,7 @@ class Validator {
     std::map<std::string, std::size_t> seen;
     for (std::size_t i = 0; i < items.size(); ++i) {
       const std::string p = path + "/" + std::to_string(i) + "/id";
-      if (items[i].id.empty()) fail(p, "id must not be empty");
+      if (std::string problem = id_problem(items[i].id); !problem.empty()) fail(p, problem);
       const auto [it, fresh] = seen.emplace(items[i].id, i);
       if (!fresh)
         fail(p, "duplicate id '" + items[i].id + "' (also " + path + "/" +
@@ -136,7 +139,10 @@ class Validator {
     if (!(plan_.wall_thickness >= 0.01 && plan_.wall_thickness <= 2.0))
       fail("/floor_plan/wall_thickness",
            "wall_thickness must be in [0.01, 2] m (got " + fmt(plan_.wall_thickness) + ")");
-    if (!(s_.fps > 0.0 && s_.fps <= 1000.0)) fail("/fps", "fps must be in (0, 1000]");
+    if (!(s_.fps >= kMinFps && s_.fps <= kMaxFps))
+      fail("/fps", "fps must be in [1, 1000] (got " + fmt(s_.fps) +
+                       "): people are stepped once a frame, and a step longer than 1 s walks "
+                       "them through walls");
     for (int c = 0; c < 3; ++c)
       if (!(s_.ambient[c] >= 0.0f && s_.ambient[c] <= float(kMaxIntensity)))
         fail("/ambient", "ambient must be in [0, 1e6]");
@@ -484,6 +490,11 @@ class Validator {
         fail(path + "/position", "light '" + l.id + "' at " + fmt(l.position) +
                                      " is outside the building (every room, 0 < z < wall "
                                      "height)");
+      // Inside a wall solid it would light both rooms through the wall (docs/scene-format.md).
+      if (wall_distance(glm::dvec2(l.position)) < 0.5 * t_)
+        fail(path + "/position", "light '" + l.id + "' at " + fmt(l.position) +
+                                     " is inside a wall (closer than half the wall thickness "
+                                     "to a wall centre line)");
       for (int c = 0; c < 3; ++c)
         if (!(l.intensity[c] >= 0.0f && l.intensity[c] <= float(kMaxIntensity)))
           fail(path + "/intensity", "intensity must be in [0, 1e6]");
@@ -532,21 +543,47 @@ class Validator {
     }
   }
 
+  // Every person gets a 16-bit instance id (groups' visitors first, then placed people).
+  void count_people(long n, const std::string& path) const {
+    people_ += n;
+    if (people_ > kMaxPeople)
+      fail(path,
+           "the scene has more than 65535 people (group sizes plus placed people): "
+           "instance ids are 16 bit");
+  }
+
   void check_groups() const {
     unique_ids(s_.groups, "/groups");
     for (std::size_t i = 0; i < s_.groups.size(); ++i) {
       const VisitorGroup& g = s_.groups[i];
       const std::string path = "/groups/" + std::to_string(i);
       if (g.size < 1 || g.size > 1000) fail(path + "/size", "size must be in [1, 1000] visitors");
+      count_people(g.size, path + "/size");
       for (const auto& [label, w] : g.tastes)
         if (!(w >= 0.0 && w <= 1.0))
           fail(path + "/tastes/" + pointer_token(label), "taste weight must be in [0, 1]");
-      if (!(g.entry_time >= 0.0 && g.entry_time <= 1e6))
+      if (!(g.entry_time >= 0.0 && g.entry_time <= kMaxSceneSeconds))
         fail(path + "/entry_time", "entry_time must be in [0, 1e6] s");
-      if (!(g.time_budget > 0.0 && g.time_budget <= 1e6))
+      if (!(g.time_budget > 0.0 && g.time_budget <= kMaxSceneSeconds))
         fail(path + "/time_budget", "time_budget must be in (0, 1e6] s");
       if (!(g.speed > 0.0 && g.speed <= kMaxSpeed))
         fail(path + "/speed", "speed must be in (0, 10] m/s");
+      // Empty tastes like every exhibit alike; tastes that name no exhibit's label would leave
+      // the group with nowhere to go (the crowd refuses it only once a render has begun).
+      if (!g.tastes.empty()) {
+        bool likes_one = false;
+        for (const Exhibit& e : s_.exhibits)
+          for (const std::string& label : e.labels) {
+            const auto it = g.tastes.find(label);
+            likes_one = likes_one || (it != g.tastes.end() && it->second > 0.0);
+          }
+        if (!likes_one) {
+          std::string names;
+          for (const auto& [label, w] : g.tastes) names += (names.empty() ? "" : ", ") + label;
+          fail(path + "/tastes", "group '" + g.id + "' likes no exhibit: no exhibit has a label " +
+                                     "among its tastes (" + names + ") with a weight > 0");
+        }
+      }
       bool found = false;
       for (const Door& d : plan_.doors) found = found || d.id == g.entry_door;
       if (!found)
@@ -560,6 +597,7 @@ class Validator {
     for (std::size_t i = 0; i < s_.people.size(); ++i) {
       const PersonPlacement& p = s_.people[i];
       const std::string path = "/people/" + std::to_string(i);
+      count_people(1, path);
       if (!finite2(p.at)) fail(path + "/at", "position is not finite");
       if (!std::isfinite(p.heading)) fail(path + "/heading", "heading is not finite");
       if (!finite2(p.velocity) || glm::length(p.velocity) > kMaxSpeed)
@@ -579,4 +617,43 @@ void validate_scene(Scene& scene) {
   Validator(scene).run();
 }
 
+std::string printable(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char ch : text) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c >= 0x20 && c < 0x7f) {
+      out += ch;
+    } else {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", unsigned(c));
+      out += buf;
+    }
+  }
+  return out;
+}
+
 }  // namespace synmov::scene_detail
+
+namespace synmov {
+
+std::string id_problem(std::string_view id) {
+  using scene_detail::kMaxIdLength;
+  if (id.empty()) return "id must not be empty";
+  if (id.size() > kMaxIdLength)
+    return "id is " + std::to_string(id.size()) + " bytes; the limit is " +
+           std::to_string(kMaxIdLength);
+  bool allowed = true;
+  for (const char ch : id) {
+    const auto c = static_cast<unsigned char>(ch);
+    const bool alnum = (c >= '0' && c <= '9') || (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z');
+    allowed = allowed && (alnum || c == '_' || c == '-' || c == '.');
+  }
+  const std::string quoted = "'" + scene_detail::printable(id) + "'";
+  if (!allowed) return "id " + quoted + " may only contain letters, digits, '_', '-' and '.'";
+  if (id.front() == '.')
+    return "id " + quoted + " must not start with '.' (ids become file and folder names)";
+  return "";
+}
+
+}  // namespace synmov

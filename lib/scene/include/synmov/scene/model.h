@@ -83,11 +83,16 @@ struct PersonPlacement {
   glm::dvec2 velocity{0.0};  ///< metres per second, world frame
 };
 
+/// The longest stretch of scene time anything may ask for, seconds (about 11.6 days): entry
+/// times, time budgets, the time of a rendered frame, a simulated duration. Past it the work is
+/// hours of stepping for a number nobody meant.
+inline constexpr double kMaxSceneSeconds = 1.0e6;
+
 struct Scene {
   std::string name;
   std::string source;  ///< file it was loaded from, or "<built-in museum>"
   std::uint64_t seed = 1;
-  double fps = 25.0;         ///< frames per second, > 0
+  double fps = 25.0;         ///< frames per second, in [1, 1000]
   glm::vec3 ambient{0.05f};  ///< linear RGB ambient term, >= 0
   FloorPlan plan;
   std::vector<Exhibit> exhibits;
