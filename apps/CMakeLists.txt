@@ -6,6 +6,7 @@ endif()
 # subcommand.
 add_executable(synmov
   synmov/main.cpp
+  synmov/output.cpp
   synmov/render_command.cpp)
 target_link_libraries(synmov PRIVATE synmov::lib synmov::raster synmov::world
   nlohmann_json::nlohmann_json

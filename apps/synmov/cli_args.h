@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
@@ -107,6 +108,20 @@ inline double parse_double(std::string_view option, const std::string& text, dou
     throw UsageError(std::string(option) + ": '" + text + "' is not a number in [" +
                      std::to_string(lo) + ", " + std::to_string(hi) + "]");
   return v;
+}
+
+/// Steps a run of `duration` seconds at `dt` may take: more is hours of work for a number
+/// nobody meant (and simulate holds its CSV in memory, about 100 bytes per person per step).
+inline constexpr long kMaxSteps = 1000000;
+
+/// round(duration / dt), refused past kMaxSteps with both options named.
+inline long step_count(double duration, double dt) {
+  const double steps = duration / dt;
+  if (!(steps <= double(kMaxSteps)))
+    throw UsageError("--duration / --dt: " + std::to_string(std::llround(steps)) +
+                     " steps; the limit is " + std::to_string(kMaxSteps) +
+                     " (raise --dt or shorten --duration)");
+  return std::lround(steps);
 }
 
 inline std::vector<std::string> split_list(const std::string& text) {

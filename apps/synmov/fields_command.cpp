@@ -34,8 +34,8 @@ options:
   --method NAME       paper (interest rays, default), dijkstra, fmm or exact
   --depression K      lambda factor per secondary emission, in (0, 1] (default 0.6)
   --duration T        seconds of tour to simulate after the group enters (default 900)
-  --dt S              leader time step in seconds (default 0.1)
-  --size PX           pixels along the picture's longer side (default 1024)
+  --dt S              leader time step in seconds (default 0.1); at most 1e6 steps
+  --size PX           pixels along the picture's longer side, up to 8192 (default 1024)
   --out PATH          picture (default field.png or tour.png)
   --csv PATH          tour CSV (default: --out with the extension .csv)
   --help              this text
@@ -80,7 +80,7 @@ FieldsArgs parse(int argc, char** argv) {
     } else if (t == "--dt") {
       a.dt = parse_double(t, r.value(t), 1e-3, 60.0);
     } else if (t == "--size") {
-      a.size = int(parse_int(t, r.value(t), 16, 16384));
+      a.size = int(parse_int(t, r.value(t), 16, kMaxImageSide));
     } else if (t == "--out") {
       a.out = r.value(t);
     } else if (t == "--csv") {
@@ -93,6 +93,7 @@ FieldsArgs parse(int argc, char** argv) {
     throw UsageError("give exactly one of --exhibit ID or --leader GROUP");
   if (a.out.empty()) a.out = a.exhibit.empty() ? "tour.png" : "field.png";
   if (a.csv.empty()) a.csv = fs::path(a.out).replace_extension(".csv");
+  if (!a.leader.empty()) step_count(a.duration, a.dt);
   return a;
 }
 
@@ -134,6 +135,11 @@ int run_fields_command(int argc, char** argv) {
                    scene.source.c_str(), ids.c_str());
       return 2;
     }
+    // Minutes at small cells, inside fields/: say what is being done before it starts.
+    std::fprintf(stderr,
+                 "synmov fields: computing %zu exhibit fields at %g m cells, then %.0f s of tour "
+                 "(Ctrl-C stops; nothing is written before the end)\n",
+                 scene.exhibits.size(), a.grid.cell_size, a.duration);
     const sf::MuseumFields fields(scene, a.grid, a.field);
     const auto tour = sf::simulate_leader(fields, scene, *group, a.duration, a.dt);
     write_png(a.out, sf::render_tour(fields, tour, a.size));

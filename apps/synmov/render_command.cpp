@@ -1,6 +1,4 @@
 // `synmov render`: frames and ground truth of a scene, per camera and frame, into a folder.
-#include <unistd.h>
-
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -11,6 +9,7 @@
 
 #include "cli_args.h"
 #include "commands.h"
+#include "output.h"
 #include "synmov/lib.h"
 #include "synmov/raster.h"
 #include "synmov/world.h"
@@ -82,6 +81,11 @@ RenderArgs parse_args(int argc, char** argv) {
     } else if (tok == "--cameras") {
       a.cameras = split_list(r.value(tok));
       if (a.cameras.empty()) throw UsageError("--cameras: empty list");
+      // Twice the same camera would render the same files twice: surely a typo.
+      for (std::size_t i = 0; i < a.cameras.size(); ++i)
+        for (std::size_t k = 0; k < i; ++k)
+          if (a.cameras[i] == a.cameras[k])
+            throw UsageError("--cameras: '" + a.cameras[i] + "' is given twice");
     } else if (tok == "--channels") {
       try {
         a.channels = parse_channels(r.value(tok));
@@ -150,16 +154,6 @@ std::string frame_name(int f, const char* ext) {
   return buf;
 }
 
-void progress(bool on, int done, int total, double seconds) {
-  if (!on) return;
-  const int width = 30;
-  const int filled = total > 0 ? done * width / total : width;
-  std::fprintf(stderr, "\r[%.*s%.*s] %d/%d  %.1f s", filled, "##############################",
-               width - filled, "                              ", done, total, seconds);
-  if (done == total) std::fputc('\n', stderr);
-  std::fflush(stderr);
-}
-
 }  // namespace
 
 int run_render_command(int argc, char** argv) {
@@ -180,6 +174,14 @@ int run_render_command(int argc, char** argv) {
     }
   }
   if (cameras.empty()) throw Error("scene " + scene.source + " has no camera to render");
+  if (const double t = (args.last - 1) / scene.fps; t > kMaxSceneSeconds) {
+    char msg[160];
+    std::snprintf(msg, sizeof msg,
+                  "--frames: frame %d is at %.9g s at the scene's %g fps; the limit is 1e6 s of "
+                  "scene time",
+                  args.last - 1, t, scene.fps);
+    throw Error(msg);
+  }
   for (Camera& c : cameras)
     if (args.width > 0) c = c.resized(args.width, args.height);
   const int threads =
@@ -193,11 +195,16 @@ int run_render_command(int argc, char** argv) {
                  "synmov render: note: this synmov is built without crowd/ "
                  "(SYNMOV_WITH_EMBREE=OFF): the scene's visitor groups are not rendered\n");
 
-  fs::create_directories(args.out);
+  // Frame 0 builds the crowd, whose own checks (a group with no reachable exhibit) must also
+  // come before the first file; the frames are stepped from here either way.
+  world.people_at(0);
+  // Every path below is formed by the output folder, which refuses one resolving outside it.
+  const OutputFolder out(args.out);
+  install_interrupt_handlers();
   {
     nlohmann::json objects = nlohmann::json::object();
     for (const auto& [id, name] : world.statics().object_names) objects[std::to_string(id)] = name;
-    write_file_atomic(args.out / "objects.json", objects.dump(2) + "\n");
+    write_file_atomic(out.path("objects.json"), objects.dump(2) + "\n");
   }
   const struct {
     ChannelMask bit;
@@ -207,15 +214,37 @@ int run_render_command(int argc, char** argv) {
                {kChannelObject, "object"},     {kChannelObject, "object_vis"},
                {kChannelShadow, "shadow"},     {kChannelShadow, "shadow_instance"},
                {kChannelLabels, "labels"}};
+  int stale = out.remove_stale_temporaries(out.path("."));
   for (const Camera& c : cameras) {
-    const fs::path dir = args.out / c.id;
     for (const auto& d : kDirs)
-      if (args.channels & d.bit) fs::create_directories(dir / d.dir);
-    write_file_atomic(dir / "calibration.json", calibration_json(c).dump(2) + "\n");
+      if (args.channels & d.bit)
+        stale += out.remove_stale_temporaries(out.folder(fs::path(c.id) / d.dir));
+    write_file_atomic(out.folder(c.id) / "calibration.json", calibration_json(c).dump(2) + "\n");
+    stale += out.remove_stale_temporaries(out.path(c.id));
   }
+  if (stale > 0 && !args.quiet)
+    std::fprintf(stderr, "synmov render: removed %d temporaries left by an earlier, killed run\n",
+                 stale);
 
-  const bool show_progress = !args.quiet && ::isatty(STDERR_FILENO);
   const int total = (args.last - args.first) * int(cameras.size());
+  Progress progress(!args.quiet);
+  const auto stopped = [&](int images) {
+    progress.finish();
+    std::fprintf(stderr,
+                 "synmov render: interrupted by signal %d after %d of %d images; every file "
+                 "written is complete\n",
+                 interrupted(), images, total);
+    return kExitInterruptedBase + interrupted();
+  };
+  // Frames before the first one asked for are simulated, not rendered: a second of scene time
+  // at a time, so a far start shows progress and can be interrupted.
+  const int catch_up = std::max(1, int(scene.fps));
+  for (int f = catch_up; f < args.first; f += catch_up) {
+    if (interrupted()) return stopped(0);
+    world.people_at(f);
+    progress.update("simulating to frame " + std::to_string(args.first), f, args.first, "frames");
+  }
+  progress.finish();
   RenderOptions opts;
   opts.channels = args.channels;
   opts.threads = threads;
@@ -225,33 +254,35 @@ int run_render_command(int argc, char** argv) {
   for (int f = args.first; f < args.last; ++f) {
     const FrameContent content = world.people_at(f);
     for (const Camera& c : cameras) {
+      if (interrupted()) return stopped(done);
       // The frame as world/ assembles it (draw list, people's shadows: docs/shadows.md).
       const auto r0 = std::chrono::steady_clock::now();
       const FrameBuffers fb = world.render(*renderer, content, c, opts);
       render_seconds +=
           std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
-      const fs::path dir = args.out / c.id;
-      if (opts.channels & kChannelRgb) write_png(dir / "rgb" / frame_name(f, "png"), fb.rgb);
-      if (opts.channels & kChannelDepth) write_exr(dir / "depth" / frame_name(f, "exr"), fb.depth);
+      const auto file = [&](const char* dir, const char* ext) {
+        return out.path(fs::path(c.id) / dir / frame_name(f, ext));
+      };
+      if (opts.channels & kChannelRgb) write_png(file("rgb", "png"), fb.rgb);
+      if (opts.channels & kChannelDepth) write_exr(file("depth", "exr"), fb.depth);
       if (opts.channels & kChannelInstance) {
-        write_png16(dir / "instance" / frame_name(f, "png"), fb.instance);
-        write_png(dir / "instance_vis" / frame_name(f, "png"), colourise_ids(fb.instance));
+        write_png16(file("instance", "png"), fb.instance);
+        write_png(file("instance_vis", "png"), colourise_ids(fb.instance));
       }
       if (opts.channels & kChannelObject) {
-        write_png16(dir / "object" / frame_name(f, "png"), fb.object);
-        write_png(dir / "object_vis" / frame_name(f, "png"), colourise_ids(fb.object));
+        write_png16(file("object", "png"), fb.object);
+        write_png(file("object_vis", "png"), colourise_ids(fb.object));
       }
       if (opts.channels & kChannelShadow) {
-        write_png16(dir / "shadow" / frame_name(f, "png"), fb.shadow);
-        write_png16(dir / "shadow_instance" / frame_name(f, "png"), fb.shadow_instance);
+        write_png16(file("shadow", "png"), fb.shadow);
+        write_png16(file("shadow_instance", "png"), fb.shadow_instance);
       }
-      if (opts.channels & kChannelLabels)
-        write_png(dir / "labels" / frame_name(f, "png"), fb.labels);
+      if (opts.channels & kChannelLabels) write_png(file("labels", "png"), fb.labels);
       ++done;
-      progress(show_progress, done, total,
-               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      progress.update("synmov render", done, total, "images", done == total);
     }
   }
+  progress.finish();
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf(

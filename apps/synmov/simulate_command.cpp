@@ -1,5 +1,6 @@
 // `synmov simulate`: the visitor groups of a scene through crowd/, written as trajectories.csv
 // and a top-down paths.png.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -9,6 +10,7 @@
 
 #include "cli_args.h"
 #include "commands.h"
+#include "output.h"
 #include "synmov/crowd.h"
 #include "synmov/lib.h"
 
@@ -31,11 +33,13 @@ and look, and leave when their time is spent. Writes
 Same scene and seed give bit-identical output on any number of threads.
 
 options:
-  --duration T   seconds to simulate (default 60)
-  --dt S         time step in seconds (default 0.04)
+  --duration T   seconds to simulate, in [0, 1e6] (default 60)
+  --dt S         time step in seconds, in [1e-4, 1] (default 0.04); at most 1e6 steps
+                 (duration / dt) are taken: trajectories.csv is built in memory
   --threads N    worker threads (default: hardware threads); output does not depend on it
   --out DIR      output folder (default ./out)
-  --quiet        no summary line
+  --quiet        no progress and no summary line
+Ctrl-C (SIGINT) or SIGTERM stops at the next step and writes nothing (exit status 128 + signal).
 )";
 
 struct SimArgs {
@@ -55,9 +59,10 @@ SimArgs parse_args(int argc, char** argv) {
     if (common_token(tok, opt, &a.scene_path)) {
       continue;
     } else if (tok == "--duration") {
-      a.duration = parse_double(tok, r.value(tok), 0, 1e6);
+      a.duration = parse_double(tok, r.value(tok), 0, kMaxSceneSeconds);
     } else if (tok == "--dt") {
-      a.dt = parse_double(tok, r.value(tok), 1e-4, 10);
+      // Longer steps walk people through walls (the scene's fps has the same bound).
+      a.dt = parse_double(tok, r.value(tok), 1e-4, 1);
     } else if (tok == "--threads") {
       a.threads = int(parse_int(tok, r.value(tok), 1, 1024));
     } else if (tok == "--out") {
@@ -70,6 +75,7 @@ SimArgs parse_args(int argc, char** argv) {
       throw UsageError("unknown option '" + tok + "'");
     }
   }
+  step_count(a.duration, a.dt);
   return a;
 }
 
@@ -93,13 +99,27 @@ int run_simulate_command(int argc, char** argv) {
   opt.animate = false;
   crowd::CrowdSimulation sim(scene, &statics, opt);
 
-  const long steps = std::lround(args.duration / args.dt);
+  const long steps = step_count(args.duration, args.dt);
+  // Checked before the simulation: it writes nothing when stopped, and refuses a bad --out
+  // before minutes of work.
+  const OutputFolder out(args.out);
+  install_interrupt_handlers();
+  Progress progress(!args.quiet);
   std::string csv = "time,id,group,x,y,vx,vy,heading,anim,dominant\n";
   std::vector<std::vector<glm::dvec2>> paths;
   std::vector<std::uint32_t> ids;
   double min_distance = std::numeric_limits<double>::infinity();
   for (long k = 0; k < steps; ++k) {
+    if (interrupted()) {
+      progress.finish();
+      std::fprintf(stderr,
+                   "synmov simulate: interrupted by signal %d at %.9g of %.9g simulated s; "
+                   "nothing written\n",
+                   interrupted(), sim.time(), args.duration);
+      return kExitInterruptedBase + interrupted();
+    }
     sim.step(args.dt);
+    progress.update("synmov simulate", sim.time(), double(steps) * args.dt, "simulated s");
     const auto people = sim.agents();
     for (const auto& v : people) {
       append_double(csv, sim.time());
@@ -121,9 +141,9 @@ int run_simulate_command(int argc, char** argv) {
         min_distance = std::min(min_distance, std::sqrt(d.x * d.x + d.y * d.y));
       }
   }
-  fs::create_directories(args.out);
-  write_file_atomic(args.out / "trajectories.csv", csv);
-  write_png(args.out / "paths.png",
+  progress.finish();
+  write_file_atomic(out.path("trajectories.csv"), csv);
+  write_png(out.path("paths.png"),
             crowd::draw_paths(scene, sim.core().obstacles(), paths, ids, 40.0));
   if (!args.quiet) {
     const auto st = sim.core().total_stats();

@@ -1,14 +1,23 @@
 // End-to-end checks of the synmov program: what a user sees on good and bad input.
 #include <doctest/doctest.h>
+#include <fcntl.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include <synmov/lib.h>
 
@@ -180,5 +189,198 @@ TEST_SUITE("apps") {
     CHECK(csv[0].rfind("time,id,group,x,y,vx,vy,heading,anim,dominant", 0) == 0);
     CHECK(std::count(csv[0].begin(), csv[0].end(), '\n') > 10);
     CHECK(csv[0] == csv[1]);
+  }
+}
+
+// Output containment, interruption and crash safety: what a hostile scene or a killed run can
+// and cannot do to the file system (issue 14).
+namespace {
+
+// Starts `synmov args...` with stdout and stderr into `log`; returns the child's pid.
+pid_t spawn_synmov(const std::vector<std::string>& args, const fs::path& log) {
+  std::vector<std::string> argv_s = {SYNMOV_EXE};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    std::vector<char*> argv;
+    for (std::string& a : argv_s) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+// Waits for `pid` at most `seconds`; kills it (and fails) past that. Returns the wait status.
+int wait_bounded(pid_t pid, double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  int status = 0;
+  while (::waitpid(pid, &status, WNOHANG) == 0) {
+    if (std::chrono::steady_clock::now() > end) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      FAIL("synmov did not stop within " << seconds << " s");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return status;
+}
+
+bool any_png(const fs::path& dir) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.path().extension() == ".png" && !synmov::is_temporary_name(e.path().filename().string()))
+      return true;
+  return false;
+}
+
+// Every final file under `dir` reads completely with our reader, and the last image of each
+// folder (the one a kill is likeliest to have caught) with oiiotool too, another program over
+// the same file; returns the number of temporaries seen.
+int check_final_files(const fs::path& dir) {
+  int temporaries = 0;
+  std::map<fs::path, fs::path> last_image;  // folder -> greatest final image name
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (!e.is_regular_file()) continue;
+    const std::string name = e.path().filename().string();
+    if (synmov::is_temporary_name(name)) {
+      ++temporaries;
+      continue;
+    }
+    const std::string ext = e.path().extension().string();
+    if (ext == ".json") {
+      std::ifstream f(e.path());
+      CHECK_NOTHROW((void)nlohmann::json::parse(f));
+      continue;
+    }
+    if (ext == ".exr")
+      CHECK_NOTHROW((void)synmov::read_imagef(e.path()));
+    else
+      CHECK_NOTHROW((void)synmov::read_image16(e.path()));
+    fs::path& last = last_image[e.path().parent_path()];
+    last = std::max(last, e.path());
+  }
+  if (std::system("command -v oiiotool > /dev/null 2>&1") == 0)
+    for (const auto& [folder, file] : last_image) {
+      const std::string cmd = "oiiotool '" + file.string() + "' --printstats > /dev/null 2>&1";
+      CHECK_MESSAGE(std::system(cmd.c_str()) == 0, file.string());
+    }
+  return temporaries;
+}
+
+// Everything below `dir`, as relative paths: to see that nothing appeared outside --out.
+std::set<std::string> listing(const fs::path& dir) {
+  std::set<std::string> names;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    names.insert(e.path().lexically_relative(dir).string());
+  return names;
+}
+
+}  // namespace
+
+TEST_SUITE("apps") {
+  TEST_CASE("a camera id of '..' is refused and a render never writes outside --out") {
+    const fs::path dir = scratch("containment");
+    const fs::path sandbox = dir / "sandbox";
+    fs::create_directories(sandbox);
+    auto j = nlohmann::json::parse(synmov::builtin_museum_json());
+    j["cameras"][0]["id"] = "..";
+    write_text(dir / "dotdot.json", j.dump());
+    const auto before = listing(dir);
+    const Run r = run_synmov("render " + (dir / "dotdot.json").string() + " --out " +
+                             (sandbox / "out").string());
+    CHECK(r.exit_code == 1);
+    CHECK(r.output == "synmov render: error: " + (dir / "dotdot.json").string() +
+                          ": /cameras/0/id: id '..' must not start with '.' (ids become file "
+                          "and folder names)\n");
+    CHECK(listing(dir) == before);
+
+    // A folder under --out that is a symlink to elsewhere is refused too, before any image.
+    const synmov::Scene museum = synmov::builtin_museum();
+    const std::string cam = museum.cameras.front().id;
+    fs::create_directories(sandbox / "out");
+    fs::create_directories(dir / "elsewhere");
+    fs::create_directory_symlink(dir / "elsewhere", sandbox / "out" / cam);
+    const Run s = run_synmov("render --cameras " + cam + " --size 32x24 --quiet --out " +
+                             (sandbox / "out").string());
+    CHECK(s.exit_code == 1);
+    CHECK(s.output.find("resolves outside the output folder") != std::string::npos);
+    CHECK(fs::is_empty(dir / "elsewhere"));
+  }
+
+  TEST_CASE("duplicate --cameras and frames past 1e6 s of scene time are refused") {
+    const fs::path dir = scratch("render_bounds");
+    const synmov::Scene museum = synmov::builtin_museum();
+    const std::string cam = museum.cameras.front().id;
+    const std::string out = " --out " + (dir / "out").string();
+    const Run dup = run_synmov("render --cameras " + cam + "," + cam + out);
+    CHECK(dup.exit_code == 2);
+    CHECK(dup.output.rfind("synmov render: --cameras: '" + cam + "' is given twice\n", 0) == 0);
+    const Run far = run_synmov("render --frames 99999999:100000000" + out);
+    CHECK(far.exit_code == 1);
+    CHECK(far.output ==
+          "synmov render: error: --frames: frame 99999999 is at 3999999.96 s at the scene's 25 "
+          "fps; the limit is 1e6 s of scene time\n");
+    const Run steps = run_synmov("simulate --duration 1e6 --dt 1e-4" + out);
+    CHECK(steps.exit_code == 2);
+    CHECK(steps.output.rfind("synmov simulate: --duration / --dt: 10000000000 steps; the limit "
+                             "is 1000000 (raise --dt or shorten --duration)\n",
+                             0) == 0);
+    CHECK_FALSE(fs::exists(dir / "out"));
+  }
+
+  TEST_CASE("Ctrl-C stops a render at a frame boundary: whole files, no temporaries, exit 130") {
+    const fs::path dir = scratch("sigint");
+    const synmov::Scene museum = synmov::builtin_museum();
+    const std::string cam = museum.cameras.front().id;
+    const fs::path out = dir / "out";
+    const pid_t pid =
+        spawn_synmov({"render", "--cameras", cam, "--frames", "0:20000", "--size", "64x48",
+                      "--threads", "1", "--channels", "rgb,depth,instance", "--out", out.string()},
+                     dir / "log.txt");
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (!any_png(out / cam / "rgb") && std::chrono::steady_clock::now() < give_up)
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    ::kill(pid, SIGINT);
+    const int status = wait_bounded(pid, 20.0);
+    std::ifstream log(dir / "log.txt");
+    const std::string text(std::istreambuf_iterator<char>(log), {});
+    INFO(text);
+    REQUIRE(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 130);
+    CHECK(text.find("interrupted by signal 2 after") != std::string::npos);
+    CHECK(check_final_files(out) == 0);
+  }
+
+  TEST_CASE("kill -9 at any moment leaves only whole files, and a rerun succeeds") {
+    const fs::path dir = scratch("kill9");
+    const synmov::Scene museum = synmov::builtin_museum();
+    const std::string cam = museum.cameras.front().id;
+    const fs::path out = dir / "out";
+    const std::vector<std::string> args = {
+        "render",    "--cameras", cam,          "--frames", "0:400",   "--size", "64x48",
+        "--threads", "1",         "--channels", "all",      "--quiet", "--out",  out.string()};
+    // Into the same folder each time, as a user rerunning after a crash would.
+    for (const int ms : {0, 40, 150, 400, 700, 1100, 1600}) {
+      const pid_t pid = spawn_synmov(args, dir / "log.txt");
+      std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+      ::kill(pid, SIGKILL);
+      int status = 0;
+      ::waitpid(pid, &status, 0);
+      if (fs::exists(out)) check_final_files(out);
+    }
+    // Temporaries a killed run left are removed by the next run into the same folder.
+    std::vector<std::string> short_args = args;
+    short_args[4] = "0:3";
+    const pid_t pid = spawn_synmov(short_args, dir / "log.txt");
+    const int status = wait_bounded(pid, 60.0);
+    REQUIRE(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 0);
+    CHECK(check_final_files(out) == 0);
+    CHECK(fs::exists(out / cam / "rgb" / "000002.png"));
   }
 }

@@ -1,10 +1,13 @@
 // Image files through OpenImageIO; every write goes to a temporary beside the target and is
 // renamed over it only when complete.
 #include <OpenImageIO/imageio.h>
+#include <fcntl.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <system_error>
 
@@ -16,21 +19,44 @@ namespace fs = std::filesystem;
 
 namespace {
 
+constexpr std::string_view kTempMark = ".tmp-";
+
 fs::path temp_beside(const fs::path& path) {
+  // Hidden (leading '.'), and the extension kept last so OpenImageIO picks the format from the
+  // name: ".000001.png.tmp-4242.png". is_temporary_name recognises exactly this shape.
   fs::path tmp = path;
-  tmp += ".tmp-" + std::to_string(::getpid());
-  // Keep the extension last so OpenImageIO picks the format from the name.
-  return tmp.replace_filename("." + path.filename().string() + ".tmp-" +
+  return tmp.replace_filename("." + path.filename().string() + std::string(kTempMark) +
                               std::to_string(::getpid()) + path.extension().string());
+}
+
+// fsync of a file or folder by name. A rename is only durable once the data it points at is on
+// disk (file) and the new directory entry is (folder): without both, a crash can leave the final
+// name pointing at an empty or partial file on some file systems.
+void sync_path(const fs::path& p, bool directory) {
+  const int fd = ::open(p.c_str(), directory ? (O_RDONLY | O_DIRECTORY) : O_RDONLY);
+  if (fd < 0) throw Error(p.string() + ": cannot open to sync: " + std::strerror(errno));
+  const int rc = ::fsync(fd);
+  const int err = errno;
+  ::close(fd);
+  // Some file systems (and /dev/null-like targets) cannot sync a folder; the file's data is
+  // what matters for completeness, so only a file's failure is an error.
+  if (rc != 0 && !directory) throw Error(p.string() + ": fsync failed: " + std::strerror(err));
 }
 
 void commit(const fs::path& tmp, const fs::path& path) {
   std::error_code ec;
+  try {
+    sync_path(tmp, false);
+  } catch (...) {
+    fs::remove(tmp, ec);
+    throw;
+  }
   fs::rename(tmp, path, ec);
   if (ec) {
     fs::remove(tmp, ec);
     throw Error(path.string() + ": cannot rename temporary into place: " + ec.message());
   }
+  sync_path(path.has_parent_path() ? path.parent_path() : fs::path("."), true);
 }
 
 template <class T>
@@ -111,6 +137,26 @@ void write_file_atomic(const fs::path& path, std::string_view bytes) {
     }
   }
   commit(tmp, path);
+}
+
+bool is_temporary_name(std::string_view name, int* pid) {
+  if (name.size() < 2 || name.front() != '.') return false;
+  const auto mark = name.rfind(kTempMark);
+  if (mark == std::string_view::npos || mark < 2) return false;
+  std::size_t i = mark + kTempMark.size();
+  long value = 0;
+  const std::size_t digits_start = i;
+  while (i < name.size() && name[i] >= '0' && name[i] <= '9' && i - digits_start < 10)
+    value = value * 10 + (name[i++] - '0');
+  if (i == digits_start) return false;
+  // What follows the pid is the final name's extension, or nothing.
+  const std::string_view rest = name.substr(i);
+  const std::string_view final_name = name.substr(1, mark - 1);
+  const auto dot = final_name.rfind('.');
+  const std::string_view ext = dot == std::string_view::npos ? "" : final_name.substr(dot);
+  if (rest != ext) return false;
+  if (pid) *pid = int(value);
+  return true;
 }
 
 std::array<std::uint8_t, 3> id_colour(std::uint32_t id) {

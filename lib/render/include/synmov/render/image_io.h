@@ -8,9 +8,10 @@
 #include "synmov/base/image.h"
 
 namespace synmov {
-// Image and file output. Every writer writes to "<path>.tmp-<pid>" in the same folder and renames
-// it over `path` only when complete, so a failure never leaves a half-written file. Errors
-// throw Error naming the file.
+// Image and file output. Every writer writes to ".<name>.tmp-<pid><ext>" in the same folder,
+// flushes it to disk (fsync), renames it over `path` and syncs the folder, so `path` only ever
+// holds a complete file, even after kill -9 or a power cut; a failure never leaves a half-written
+// file under a final name. Errors throw Error naming the file.
 
 /// 8-bit PNG with 1, 3 or 4 channels.
 void write_png(const std::filesystem::path& path, const Image<std::uint8_t>& img);
@@ -24,6 +25,10 @@ Image<std::uint16_t> read_image16(const std::filesystem::path& path);
 Image<float> read_imagef(const std::filesystem::path& path);
 /// Writes bytes atomically (temporary then rename).
 void write_file_atomic(const std::filesystem::path& path, std::string_view bytes);
+/// True when `file_name` (no folder) is a writer's temporary, ".<name>.tmp-<pid>[.<ext>]": what
+/// a process killed mid-write leaves behind. Sets *pid to the writer's process id when given.
+/// Temporaries start with '.' and ids cannot (synmov::id_problem), so no output is one.
+bool is_temporary_name(std::string_view file_name, int* pid = nullptr);
 /// A distinct, stable colour for an id (0 = black), for colour-coded id images.
 std::array<std::uint8_t, 3> id_colour(std::uint32_t id);
 /// Colour-codes an id image for people to look at.
