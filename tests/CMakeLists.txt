@@ -17,3 +17,13 @@ if(TARGET synmov)
             ${CMAKE_CURRENT_BINARY_DIR}/repro_qemu)
   set_tests_properties(repro_qemu PROPERTIES LABELS repro TIMEOUT 600 SKIP_RETURN_CODE 77)
 endif()
+
+# Hostile inputs (tests/hostile/): every malformed scene and command line is refused with its
+# exact message, within 10 s, without a crash and without writing outside --out. About a minute
+# of one core (some 240 runs of the program).
+if(TARGET synmov)
+  add_test(NAME hostile_corpus
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile/run_corpus.sh $<TARGET_FILE:synmov>
+            ${CMAKE_CURRENT_BINARY_DIR}/hostile_corpus)
+  set_tests_properties(hostile_corpus PROPERTIES LABELS "apps;hostile" TIMEOUT 600)
+endif()

@@ -104,9 +104,11 @@ inline double parse_double(std::string_view option, const std::string& text, dou
   char* end = nullptr;
   errno = 0;
   const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0' || errno != 0 || !(v >= lo && v <= hi))
-    throw UsageError(std::string(option) + ": '" + text + "' is not a number in [" +
-                     std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  if (text.empty() || *end != '\0' || errno != 0 || !(v >= lo && v <= hi)) {
+    char range[64];
+    std::snprintf(range, sizeof range, "[%g, %g]", lo, hi);
+    throw UsageError(std::string(option) + ": '" + text + "' is not a number in " + range);
+  }
   return v;
 }
 
