@@ -311,6 +311,24 @@ TEST_SUITE("lib") {
     CHECK_REJECTED(rejection(std::string(" \xef\xbb\xbf") + kBase), "", "JSON syntax error");
   }
 
+  TEST_CASE("sizes below a millimetre and fields of view below 0.1 degrees are refused") {
+    // 1e-300 m exhibits once broke the geometry builder's face-orientation invariant.
+    CHECK_REJECTED(with("/exhibits/0/size", json::array({1e-300, 1e-300})), "/exhibits/0/size/0",
+                   "must be >= 0.001 (got 1e-300)");
+    CHECK_REJECTED(with("/exhibits/1/height", 1e-300), "/exhibits/1/height", "must be >= 0.001");
+    CHECK_REJECTED(with("/floor_plan/doors/0/width", 1e-300), "/floor_plan/doors/0/width",
+                   "must be >= 0.001");
+    CHECK_REJECTED(with("/floor_plan/wall_height", 1e-300), "/floor_plan/wall_height",
+                   "must be >= 0.001");
+    // fx = (w / 2) / tan(hfov / 2) overflowed to +inf and was reported at /K/0.
+    CHECK_REJECTED(with("/cameras/1/hfov_deg", 1e-300), "/cameras/1/hfov_deg",
+                   "hfov_deg must be in [0.1, 170] (got 1e-300)");
+    synmov::Scene s = synmov::parse_scene(kBase, "test.json");
+    s.exhibits[0].size = {1e-300, 1e-300};
+    CHECK_THROWS_WITH_AS(synmov::build_static_geometry(s), doctest::Contains("/exhibits/0/size"),
+                         synmov::SceneError);
+  }
+
   TEST_CASE("a light inside a wall is refused") {
     // x = 5 is the wall the two rooms share; 0.05 m off its centre line is inside the 0.2 m wall.
     CHECK_REJECTED(with("/lights/0/position", json::array({4.95, 2, 2})), "/lights/0/position",
@@ -417,7 +435,7 @@ TEST_SUITE("lib") {
                    "inside a wall");
     CHECK_REJECTED(with("/cameras/1/look_at", json::array({8.5, 3.5, 0})), "/cameras/1/look_at",
                    "parallel to world up");
-    CHECK_REJECTED(with("/cameras/1/hfov_deg", 180), "/cameras/1/hfov_deg", "(0, 170]");
+    CHECK_REJECTED(with("/cameras/1/hfov_deg", 180), "/cameras/1/hfov_deg", "[0.1, 170]");
     CHECK_REJECTED(with("/cameras/1/K", json::array({1, 1, 1, 1})), "/cameras/1/position", "mixes");
   }
 

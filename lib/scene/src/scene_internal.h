@@ -24,6 +24,12 @@ inline constexpr std::size_t kMaxIdLength = 64;             ///< characters of a
 inline constexpr std::size_t kMaxNameLength = 256;          ///< characters of the scene name
 inline constexpr double kMaxCoordinate = 1.0e4;             ///< |x|, |y|, |z| in metres
 inline constexpr double kMaxIntensity = 1.0e6;              ///< light / ambient RGB, linear units
+/// Smallest size of anything built (wall height, door width and height, exhibit size and
+/// height), metres: at 1e-300 m the cross products that orient the faces underflow to zero and
+/// geometry building broke an invariant; a millimetre is far below anything real.
+inline constexpr double kMinSize = 1e-3;
+/// Narrowest look-at field of view, degrees: below it fx passes 1e7 pixels at 8192 wide.
+inline constexpr double kMinHfovDeg = 0.1;
 /// Frames per second: people are stepped once a frame (dt = 1 / fps), and a step longer than
 /// 1 s lets a walker cross a room between two looks at its neighbours (at fps 1e-300 it crossed
 /// the world and Embree aborted).

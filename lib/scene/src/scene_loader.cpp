@@ -289,8 +289,8 @@ void parse_door(const Reader& rd, const json& j, const std::string& path, Door& 
   rd.expect_object(j, path, {"id", "at", "width", "height"});
   door.id = rd.id(rd.required(j, path, "id"), child(path, "id"));
   door.at = rd.point2(rd.required(j, path, "at"), child(path, "at"));
-  door.width = rd.number_or(j, path, "width", door.width, 0.0, 100.0, true);
-  door.height = rd.number_or(j, path, "height", door.height, 0.0, 100.0, true);
+  door.width = rd.number_or(j, path, "width", door.width, kMinSize, 100.0);
+  door.height = rd.number_or(j, path, "height", door.height, kMinSize, 100.0);
 }
 
 void parse_exhibit(const Reader& rd, const json& j, const std::string& path, Exhibit& ex) {
@@ -309,11 +309,9 @@ void parse_exhibit(const Reader& rd, const json& j, const std::string& path, Exh
   ex.at = rd.point2(rd.required(j, path, "at"), child(path, "at"));
   ex.size = painting ? glm::dvec2(1.0, 0.7) : glm::dvec2(0.6, 0.6);
   if (const json* s = rd.optional(j, "size")) {
-    ex.size = rd.vec<2>(*s, child(path, "size"), 0.0, 100.0);
-    for (int i = 0; i < 2; ++i)
-      if (!(ex.size[i] > 0.0)) rd.fail(child(child(path, "size"), std::size_t(i)), "must be > 0");
+    ex.size = rd.vec<2>(*s, child(path, "size"), kMinSize, 100.0);
   }
-  ex.height = rd.number_or(j, path, "height", painting ? 1.6 : 1.0, 0.0, 100.0, true);
+  ex.height = rd.number_or(j, path, "height", painting ? 1.6 : 1.0, kMinSize, 100.0);
   if (const json* y = rd.optional(j, "yaw")) {
     if (painting)
       rd.fail(child(path, "yaw"), "yaw applies to pedestals only (a painting faces into its room)");
@@ -403,8 +401,8 @@ void parse_camera(const Reader& rd, const json& j, const std::string& path, Came
     const glm::dvec3 pos = rd.point3(rd.required(j, path, "position"), child(path, "position"));
     const glm::dvec3 target = rd.point3(rd.required(j, path, "look_at"), child(path, "look_at"));
     const double hfov = rd.number(rd.required(j, path, "hfov_deg"), child(path, "hfov_deg"));
-    if (!(hfov > 0.0 && hfov <= 170.0))
-      rd.fail(child(path, "hfov_deg"), "hfov_deg must be in (0, 170] (got " + fmt(hfov) + ")");
+    if (!(hfov >= kMinHfovDeg && hfov <= 170.0))
+      rd.fail(child(path, "hfov_deg"), "hfov_deg must be in [0.1, 170] (got " + fmt(hfov) + ")");
     // Camera::look_at's conditions, reported with the field's pointer.
     const glm::dvec3 f = target - pos;
     const double len = glm::length(f);
@@ -512,7 +510,7 @@ Scene parse_scene(std::string_view text, std::string_view source_name) {
   const json& fp = rd.required(root, "", "floor_plan");
   rd.expect_object(fp, "/floor_plan", {"wall_height", "wall_thickness", "rooms", "doors"});
   s.plan.wall_height =
-      rd.number_or(fp, "/floor_plan", "wall_height", s.plan.wall_height, 0.0, 100.0, true);
+      rd.number_or(fp, "/floor_plan", "wall_height", s.plan.wall_height, kMinSize, 100.0);
   s.plan.wall_thickness =
       rd.number_or(fp, "/floor_plan", "wall_thickness", s.plan.wall_thickness, 0.01, 2.0);
   rd.required(fp, "/floor_plan", "rooms");

@@ -133,9 +133,9 @@ class Validator {
   }
 
   void check_plan_numbers() const {
-    if (!(plan_.wall_height > 0.0 && plan_.wall_height <= 100.0))
+    if (!(plan_.wall_height >= kMinSize && plan_.wall_height <= 100.0))
       fail("/floor_plan/wall_height",
-           "wall_height must be in (0, 100] m (got " + fmt(plan_.wall_height) + ")");
+           "wall_height must be in [0.001, 100] m (got " + fmt(plan_.wall_height) + ")");
     if (!(plan_.wall_thickness >= 0.01 && plan_.wall_thickness <= 2.0))
       fail("/floor_plan/wall_thickness",
            "wall_thickness must be in [0.01, 2] m (got " + fmt(plan_.wall_thickness) + ")");
@@ -292,9 +292,9 @@ class Validator {
       const Door& door = plan_.doors[d];
       const std::string path = base + "/" + std::to_string(d);
       if (!finite2(door.at)) fail(path + "/at", "door position is not finite");
-      if (!(door.width > 0.0 && door.width <= 100.0))
-        fail(path + "/width", "door width must be in (0, 100] m (got " + fmt(door.width) + ")");
-      if (!(door.height > 0.0)) fail(path + "/height", "door height must be > 0");
+      if (!(door.width >= kMinSize && door.width <= 100.0))
+        fail(path + "/width", "door width must be in [0.001, 100] m (got " + fmt(door.width) + ")");
+      if (!(door.height >= kMinSize)) fail(path + "/height", "door height must be >= 0.001 m");
       if (door.height > plan_.wall_height)
         fail(path + "/height", "door '" + door.id + "' is taller (" + fmt(door.height) +
                                    " m) than the wall (" + fmt(plan_.wall_height) + " m)");
@@ -390,9 +390,9 @@ class Validator {
       if (r < 0) fail(path + "/room", "exhibit '" + e.id + "': unknown room '" + e.room + "'");
       const Room& room = plan_.rooms[r];
       if (!finite2(e.at)) fail(path + "/at", "position is not finite");
-      if (!(e.size.x > 0.0 && e.size.y > 0.0 && e.size.x <= 100.0 && e.size.y <= 100.0))
-        fail(path + "/size", "size must be in (0, 100] m");
-      if (!(e.height > 0.0)) fail(path + "/height", "height must be > 0");
+      if (!(e.size.x >= kMinSize && e.size.y >= kMinSize && e.size.x <= 100.0 && e.size.y <= 100.0))
+        fail(path + "/size", "size must be in [0.001, 100] m");
+      if (!(e.height >= kMinSize)) fail(path + "/height", "height must be >= 0.001 m");
       // The loader's bound: det::cos / det::sin reduce angles accurately below 1e6 rad.
       if (!(std::fabs(e.yaw) <= 1000.0)) fail(path + "/yaw", "yaw must be in [-1000, 1000] rad");
       for (int c = 0; c < 3; ++c)
