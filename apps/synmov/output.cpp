@@ -35,7 +35,14 @@ fs::path resolve(const fs::path& p) {
 
 volatile std::sig_atomic_t g_signal = 0;
 
+// The first signal is recorded for the loop to see; a second one (a user pressing Ctrl-C again
+// during a long frame) ends the process at once, as without a handler: finished files are
+// whole either way, and a temporary left behind is removed by the next run.
 extern "C" void record_signal(int sig) {
+  if (g_signal != 0) {
+    ::signal(sig, SIG_DFL);
+    ::raise(sig);
+  }
   g_signal = sig;
 }
 
@@ -90,7 +97,8 @@ void Progress::update(const std::string& what, double done, double total, const 
   if (!enabled_) return;
   const auto now = std::chrono::steady_clock::now();
   const double since = std::chrono::duration<double>(now - last_).count();
-  if (!force && since < (tty_ ? 0.1 : 10.0)) return;
+  // A log gets no final line for a short run: the summary on stdout says it all.
+  if ((!force || !tty_) && since < (tty_ ? 0.1 : 10.0)) return;
   last_ = now;
   const double seconds = std::chrono::duration<double>(now - start_).count();
   if (tty_) {

@@ -51,7 +51,8 @@ class Progress {
 inline constexpr int kExitInterruptedBase = 128;
 
 /// Installs handlers for SIGINT and SIGTERM that only record the signal: long loops poll
-/// interrupted() at frame / step boundaries and stop cleanly there. Idempotent.
+/// interrupted() at frame / step boundaries and stop cleanly there. A second signal ends the
+/// process at once. Idempotent.
 void install_interrupt_handlers();
 /// The signal number received since install_interrupt_handlers(), or 0.
 int interrupted();

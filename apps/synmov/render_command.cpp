@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <numeric>
 #include <string>
 #include <thread>
 #include <vector>
@@ -148,6 +149,9 @@ nlohmann::json calibration_json(const Camera& c) {
   return j;
 }
 
+// From this many people on, render says that it is building them before it goes quiet.
+constexpr std::size_t kManyPeople = 500;
+
 std::string frame_name(int f, const char* ext) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%06d.%s", f, ext);
@@ -160,6 +164,9 @@ int run_render_command(int argc, char** argv) {
   RenderArgs args;
   if (const int rc = parse_command_line("render", kUsage, parse_args, argc, argv, args); rc >= 0)
     return rc;
+  // From here a Ctrl-C is recorded and honoured at the next boundary (a second one ends the
+  // process at once): during the set-up below, that is before the first file is written.
+  install_interrupt_handlers();
 
   // Everything that can fail on input is checked before the first file is written.
   const Scene scene = args.scene_path.empty() ? builtin_museum() : load_scene(args.scene_path);
@@ -195,12 +202,22 @@ int run_render_command(int argc, char** argv) {
                  "synmov render: note: this synmov is built without crowd/ "
                  "(SYNMOV_WITH_EMBREE=OFF): the scene's visitor groups are not rendered\n");
 
-  // Frame 0 builds the crowd, whose own checks (a group with no reachable exhibit) must also
-  // come before the first file; the frames are stepped from here either way.
+  // Frame 0 builds the people and the crowd, whose own checks (a group with no reachable
+  // exhibit) must also come before the first file; the frames are stepped from here either way.
+  // Thousands of people take a while to build inside world/ (4096: about 20 s): say so. A
+  // Ctrl-C meanwhile stops once they are built; a second one at once.
+  std::size_t people = scene.people.size();
+  for (const VisitorGroup& g : scene.groups) people += std::size_t(g.size);
+  if (people >= kManyPeople && !args.quiet)
+    std::fprintf(stderr, "synmov render: building %zu people\n", people);
   world.people_at(0);
+  if (interrupted()) {
+    std::fprintf(stderr, "synmov render: interrupted by signal %d before any output\n",
+                 interrupted());
+    return kExitInterruptedBase + interrupted();
+  }
   // Every path below is formed by the output folder, which refuses one resolving outside it.
   const OutputFolder out(args.out);
-  install_interrupt_handlers();
   {
     nlohmann::json objects = nlohmann::json::object();
     for (const auto& [id, name] : world.statics().object_names) objects[std::to_string(id)] = name;

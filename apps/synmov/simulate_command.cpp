@@ -91,6 +91,9 @@ int run_simulate_command(int argc, char** argv) {
   SimArgs args;
   if (const int rc = parse_command_line("simulate", kUsage, parse_args, argc, argv, args); rc >= 0)
     return rc;
+  // From here a Ctrl-C is recorded and honoured at the next boundary (a second one ends the
+  // process at once): during the set-up below, that is before the first file is written.
+  install_interrupt_handlers();
   const Scene scene = args.scene_path.empty() ? builtin_museum() : load_scene(args.scene_path);
   const StaticGeometry statics = build_static_geometry(scene);
   crowd::SimulationOptions opt;
@@ -103,7 +106,6 @@ int run_simulate_command(int argc, char** argv) {
   // Checked before the simulation: it writes nothing when stopped, and refuses a bad --out
   // before minutes of work.
   const OutputFolder out(args.out);
-  install_interrupt_handlers();
   Progress progress(!args.quiet);
   std::string csv = "time,id,group,x,y,vx,vy,heading,anim,dominant\n";
   std::vector<std::vector<glm::dvec2>> paths;

@@ -384,3 +384,24 @@ TEST_SUITE("apps") {
     CHECK(fs::exists(out / cam / "rgb" / "000002.png"));
   }
 }
+
+TEST_SUITE("apps") {
+  TEST_CASE("Ctrl-C stops simulate at a step: exit 130, nothing written") {
+    const fs::path dir = scratch("sigint_simulate");
+    const fs::path out = dir / "out";
+    const pid_t pid =
+        spawn_synmov({"simulate", "--duration", "30000", "--threads", "1", "--out", out.string()},
+                     dir / "log.txt");
+    std::this_thread::sleep_for(std::chrono::milliseconds(800));
+    ::kill(pid, SIGINT);
+    const int status = wait_bounded(pid, 20.0);
+    std::ifstream log(dir / "log.txt");
+    const std::string text(std::istreambuf_iterator<char>(log), {});
+    INFO(text);
+    REQUIRE(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 130);
+    CHECK(text.find("synmov simulate: interrupted by signal 2 at ") != std::string::npos);
+    CHECK(text.find("simulated s; nothing written") != std::string::npos);
+    CHECK((!fs::exists(out) || fs::is_empty(out)));
+  }
+}
