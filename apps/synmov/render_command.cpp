@@ -236,7 +236,9 @@ int run_render_command(int argc, char** argv) {
     for (const auto& d : kDirs)
       if (args.channels & d.bit)
         stale += out.remove_stale_temporaries(out.folder(fs::path(c.id) / d.dir));
-    write_file_atomic(out.folder(c.id) / "calibration.json", calibration_json(c).dump(2) + "\n");
+    out.folder(c.id);
+    write_file_atomic(out.path(fs::path(c.id) / "calibration.json"),
+                      calibration_json(c).dump(2) + "\n");
     stale += out.remove_stale_temporaries(out.path(c.id));
   }
   if (stale > 0 && !args.quiet)
