@@ -35,7 +35,8 @@ Same scene and seed give bit-identical output on any number of threads.
 options:
   --duration T   seconds to simulate, in [0, 1e6] (default 60)
   --dt S         time step in seconds, in [1e-4, 1] (default 0.04); at most 1e6 steps
-                 (duration / dt) are taken: trajectories.csv is built in memory
+                 (duration / dt) and 2e7 person-steps (trajectories.csv is built in
+                 memory, about 100 bytes a line)
   --threads N    worker threads (default: hardware threads); output does not depend on it
   --out DIR      output folder (default ./out)
   --quiet        no progress and no summary line
@@ -49,6 +50,9 @@ struct SimArgs {
   fs::path out = "out";
   bool quiet = false;
 };
+
+// Lines of trajectories.csv a run may build in memory: about 2 GB at 100 bytes a line.
+constexpr double kMaxPersonSteps = 2e7;
 
 SimArgs parse_args(int argc, char** argv) {
   SimArgs a;
@@ -103,6 +107,19 @@ int run_simulate_command(int argc, char** argv) {
   crowd::CrowdSimulation sim(scene, &statics, opt);
 
   const long steps = step_count(args.duration, args.dt);
+  // trajectories.csv is built in memory, a line per person per step (about 100 bytes), and the
+  // closest-pair figure costs people^2 a step: bound the product before the work.
+  long people = 0;
+  for (const VisitorGroup& g : scene.groups) people += g.size;
+  if (double(people) * double(steps) > kMaxPersonSteps) {
+    char msg[200];
+    std::snprintf(msg, sizeof msg,
+                  "--duration / --dt: %ld steps for %ld visitors is %.3g person-steps (about %.3g "
+                  "GB of CSV in memory); the limit is %.3g",
+                  steps, people, double(people) * double(steps),
+                  double(people) * double(steps) * 100e-9, kMaxPersonSteps);
+    throw Error(msg);
+  }
   // Checked before the simulation: it writes nothing when stopped, and refuses a bad --out
   // before minutes of work.
   const OutputFolder out(args.out);

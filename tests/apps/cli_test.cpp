@@ -331,6 +331,15 @@ TEST_SUITE("apps") {
                              "is 1000000 (raise --dt or shorten --duration)\n",
                              0) == 0);
     CHECK_FALSE(fs::exists(dir / "out"));
+    // simulate holds its CSV in memory: people x steps is bounded before the work.
+    auto j = nlohmann::json::parse(synmov::builtin_museum_json());
+    j["groups"][0]["size"] = 1000;
+    write_text(dir / "crowded.json", j.dump());
+    const Run crowded =
+        run_synmov("simulate " + (dir / "crowded.json").string() + " --duration 1000" + out);
+    CHECK(crowded.exit_code == 1);
+    CHECK(crowded.output.find("the limit is 2e+07") != std::string::npos);
+    CHECK_FALSE(fs::exists(dir / "out"));
   }
 
   TEST_CASE("Ctrl-C stops a render at a frame boundary: whole files, no temporaries, exit 130") {
