@@ -1,16 +1,16 @@
 // `synmov render`: frames and ground truth of a scene, per camera and frame, into a folder.
-#include <unistd.h>
-
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <numeric>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "cli_args.h"
 #include "commands.h"
+#include "output.h"
 #include "synmov/lib.h"
 #include "synmov/raster.h"
 #include "synmov/world.h"
@@ -82,6 +82,11 @@ RenderArgs parse_args(int argc, char** argv) {
     } else if (tok == "--cameras") {
       a.cameras = split_list(r.value(tok));
       if (a.cameras.empty()) throw UsageError("--cameras: empty list");
+      // Twice the same camera would render the same files twice: surely a typo.
+      for (std::size_t i = 0; i < a.cameras.size(); ++i)
+        for (std::size_t k = 0; k < i; ++k)
+          if (a.cameras[i] == a.cameras[k])
+            throw UsageError("--cameras: '" + a.cameras[i] + "' is given twice");
     } else if (tok == "--channels") {
       try {
         a.channels = parse_channels(r.value(tok));
@@ -144,20 +149,13 @@ nlohmann::json calibration_json(const Camera& c) {
   return j;
 }
 
+// From this many people on, render says that it is building them before it goes quiet.
+constexpr std::size_t kManyPeople = 500;
+
 std::string frame_name(int f, const char* ext) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%06d.%s", f, ext);
   return buf;
-}
-
-void progress(bool on, int done, int total, double seconds) {
-  if (!on) return;
-  const int width = 30;
-  const int filled = total > 0 ? done * width / total : width;
-  std::fprintf(stderr, "\r[%.*s%.*s] %d/%d  %.1f s", filled, "##############################",
-               width - filled, "                              ", done, total, seconds);
-  if (done == total) std::fputc('\n', stderr);
-  std::fflush(stderr);
 }
 
 }  // namespace
@@ -166,6 +164,9 @@ int run_render_command(int argc, char** argv) {
   RenderArgs args;
   if (const int rc = parse_command_line("render", kUsage, parse_args, argc, argv, args); rc >= 0)
     return rc;
+  // From here a Ctrl-C is recorded and honoured at the next boundary (a second one ends the
+  // process at once): during the set-up below, that is before the first file is written.
+  install_interrupt_handlers();
 
   // Everything that can fail on input is checked before the first file is written.
   const Scene scene = args.scene_path.empty() ? builtin_museum() : load_scene(args.scene_path);
@@ -180,6 +181,14 @@ int run_render_command(int argc, char** argv) {
     }
   }
   if (cameras.empty()) throw Error("scene " + scene.source + " has no camera to render");
+  if (const double t = (args.last - 1) / scene.fps; t > kMaxSceneSeconds) {
+    char msg[160];
+    std::snprintf(msg, sizeof msg,
+                  "--frames: frame %d is at %.9g s at the scene's %g fps; the limit is 1e6 s of "
+                  "scene time",
+                  args.last - 1, t, scene.fps);
+    throw Error(msg);
+  }
   for (Camera& c : cameras)
     if (args.width > 0) c = c.resized(args.width, args.height);
   const int threads =
@@ -193,11 +202,26 @@ int run_render_command(int argc, char** argv) {
                  "synmov render: note: this synmov is built without crowd/ "
                  "(SYNMOV_WITH_EMBREE=OFF): the scene's visitor groups are not rendered\n");
 
-  fs::create_directories(args.out);
+  // Frame 0 builds the people and the crowd, whose own checks (a group with no reachable
+  // exhibit) must also come before the first file; the frames are stepped from here either way.
+  // Thousands of people take a while to build inside world/ (4096: about 20 s): say so. A
+  // Ctrl-C meanwhile stops once they are built; a second one at once.
+  std::size_t people = scene.people.size();
+  for (const VisitorGroup& g : scene.groups) people += std::size_t(g.size);
+  if (people >= kManyPeople && !args.quiet)
+    std::fprintf(stderr, "synmov render: building %zu people\n", people);
+  world.people_at(0);
+  if (interrupted()) {
+    std::fprintf(stderr, "synmov render: interrupted by signal %d before any output\n",
+                 interrupted());
+    return kExitInterruptedBase + interrupted();
+  }
+  // Every path below is formed by the output folder, which refuses one resolving outside it.
+  const OutputFolder out(args.out);
   {
     nlohmann::json objects = nlohmann::json::object();
     for (const auto& [id, name] : world.statics().object_names) objects[std::to_string(id)] = name;
-    write_file_atomic(args.out / "objects.json", objects.dump(2) + "\n");
+    write_file_atomic(out.path("objects.json"), objects.dump(2) + "\n");
   }
   const struct {
     ChannelMask bit;
@@ -207,15 +231,39 @@ int run_render_command(int argc, char** argv) {
                {kChannelObject, "object"},     {kChannelObject, "object_vis"},
                {kChannelShadow, "shadow"},     {kChannelShadow, "shadow_instance"},
                {kChannelLabels, "labels"}};
+  int stale = out.remove_stale_temporaries(out.path("."));
   for (const Camera& c : cameras) {
-    const fs::path dir = args.out / c.id;
     for (const auto& d : kDirs)
-      if (args.channels & d.bit) fs::create_directories(dir / d.dir);
-    write_file_atomic(dir / "calibration.json", calibration_json(c).dump(2) + "\n");
+      if (args.channels & d.bit)
+        stale += out.remove_stale_temporaries(out.folder(fs::path(c.id) / d.dir));
+    out.folder(c.id);
+    write_file_atomic(out.path(fs::path(c.id) / "calibration.json"),
+                      calibration_json(c).dump(2) + "\n");
+    stale += out.remove_stale_temporaries(out.path(c.id));
   }
+  if (stale > 0 && !args.quiet)
+    std::fprintf(stderr, "synmov render: removed %d temporaries left by an earlier, killed run\n",
+                 stale);
 
-  const bool show_progress = !args.quiet && ::isatty(STDERR_FILENO);
   const int total = (args.last - args.first) * int(cameras.size());
+  Progress progress(!args.quiet);
+  const auto stopped = [&](int images) {
+    progress.finish();
+    std::fprintf(stderr,
+                 "synmov render: interrupted by signal %d after %d of %d images; every file "
+                 "written is complete\n",
+                 interrupted(), images, total);
+    return kExitInterruptedBase + interrupted();
+  };
+  // Frames before the first one asked for are simulated, not rendered: a second of scene time
+  // at a time, so a far start shows progress and can be interrupted.
+  const int catch_up = std::max(1, int(scene.fps));
+  for (int f = catch_up; f < args.first; f += catch_up) {
+    if (interrupted()) return stopped(0);
+    world.people_at(f);
+    progress.update("simulating to frame " + std::to_string(args.first), f, args.first, "frames");
+  }
+  progress.finish();
   RenderOptions opts;
   opts.channels = args.channels;
   opts.threads = threads;
@@ -225,33 +273,35 @@ int run_render_command(int argc, char** argv) {
   for (int f = args.first; f < args.last; ++f) {
     const FrameContent content = world.people_at(f);
     for (const Camera& c : cameras) {
+      if (interrupted()) return stopped(done);
       // The frame as world/ assembles it (draw list, people's shadows: docs/shadows.md).
       const auto r0 = std::chrono::steady_clock::now();
       const FrameBuffers fb = world.render(*renderer, content, c, opts);
       render_seconds +=
           std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
-      const fs::path dir = args.out / c.id;
-      if (opts.channels & kChannelRgb) write_png(dir / "rgb" / frame_name(f, "png"), fb.rgb);
-      if (opts.channels & kChannelDepth) write_exr(dir / "depth" / frame_name(f, "exr"), fb.depth);
+      const auto file = [&](const char* dir, const char* ext) {
+        return out.path(fs::path(c.id) / dir / frame_name(f, ext));
+      };
+      if (opts.channels & kChannelRgb) write_png(file("rgb", "png"), fb.rgb);
+      if (opts.channels & kChannelDepth) write_exr(file("depth", "exr"), fb.depth);
       if (opts.channels & kChannelInstance) {
-        write_png16(dir / "instance" / frame_name(f, "png"), fb.instance);
-        write_png(dir / "instance_vis" / frame_name(f, "png"), colourise_ids(fb.instance));
+        write_png16(file("instance", "png"), fb.instance);
+        write_png(file("instance_vis", "png"), colourise_ids(fb.instance));
       }
       if (opts.channels & kChannelObject) {
-        write_png16(dir / "object" / frame_name(f, "png"), fb.object);
-        write_png(dir / "object_vis" / frame_name(f, "png"), colourise_ids(fb.object));
+        write_png16(file("object", "png"), fb.object);
+        write_png(file("object_vis", "png"), colourise_ids(fb.object));
       }
       if (opts.channels & kChannelShadow) {
-        write_png16(dir / "shadow" / frame_name(f, "png"), fb.shadow);
-        write_png16(dir / "shadow_instance" / frame_name(f, "png"), fb.shadow_instance);
+        write_png16(file("shadow", "png"), fb.shadow);
+        write_png16(file("shadow_instance", "png"), fb.shadow_instance);
       }
-      if (opts.channels & kChannelLabels)
-        write_png(dir / "labels" / frame_name(f, "png"), fb.labels);
+      if (opts.channels & kChannelLabels) write_png(file("labels", "png"), fb.labels);
       ++done;
-      progress(show_progress, done, total,
-               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      progress.update("synmov render", done, total, "images", done == total);
     }
   }
+  progress.finish();
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf(

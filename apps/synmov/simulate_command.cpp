@@ -1,5 +1,6 @@
 // `synmov simulate`: the visitor groups of a scene through crowd/, written as trajectories.csv
 // and a top-down paths.png.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -9,6 +10,7 @@
 
 #include "cli_args.h"
 #include "commands.h"
+#include "output.h"
 #include "synmov/crowd.h"
 #include "synmov/lib.h"
 
@@ -31,11 +33,14 @@ and look, and leave when their time is spent. Writes
 Same scene and seed give bit-identical output on any number of threads.
 
 options:
-  --duration T   seconds to simulate (default 60)
-  --dt S         time step in seconds (default 0.04)
+  --duration T   seconds to simulate, in [0, 1e6] (default 60)
+  --dt S         time step in seconds, in [1e-4, 1] (default 0.04); at most 1e6 steps
+                 (duration / dt) and 2e7 person-steps (trajectories.csv is built in
+                 memory, about 100 bytes a line)
   --threads N    worker threads (default: hardware threads); output does not depend on it
   --out DIR      output folder (default ./out)
-  --quiet        no summary line
+  --quiet        no progress and no summary line
+Ctrl-C (SIGINT) or SIGTERM stops at the next step and writes nothing (exit status 128 + signal).
 )";
 
 struct SimArgs {
@@ -46,6 +51,9 @@ struct SimArgs {
   bool quiet = false;
 };
 
+// Lines of trajectories.csv a run may build in memory: about 2 GB at 100 bytes a line.
+constexpr double kMaxPersonSteps = 2e7;
+
 SimArgs parse_args(int argc, char** argv) {
   SimArgs a;
   ArgReader r(argc, argv);
@@ -55,9 +63,10 @@ SimArgs parse_args(int argc, char** argv) {
     if (common_token(tok, opt, &a.scene_path)) {
       continue;
     } else if (tok == "--duration") {
-      a.duration = parse_double(tok, r.value(tok), 0, 1e6);
+      a.duration = parse_double(tok, r.value(tok), 0, kMaxSceneSeconds);
     } else if (tok == "--dt") {
-      a.dt = parse_double(tok, r.value(tok), 1e-4, 10);
+      // Longer steps walk people through walls (the scene's fps has the same bound).
+      a.dt = parse_double(tok, r.value(tok), 1e-4, 1);
     } else if (tok == "--threads") {
       a.threads = int(parse_int(tok, r.value(tok), 1, 1024));
     } else if (tok == "--out") {
@@ -70,6 +79,7 @@ SimArgs parse_args(int argc, char** argv) {
       throw UsageError("unknown option '" + tok + "'");
     }
   }
+  step_count(a.duration, a.dt);
   return a;
 }
 
@@ -85,6 +95,9 @@ int run_simulate_command(int argc, char** argv) {
   SimArgs args;
   if (const int rc = parse_command_line("simulate", kUsage, parse_args, argc, argv, args); rc >= 0)
     return rc;
+  // From here a Ctrl-C is recorded and honoured at the next boundary (a second one ends the
+  // process at once): during the set-up below, that is before the first file is written.
+  install_interrupt_handlers();
   const Scene scene = args.scene_path.empty() ? builtin_museum() : load_scene(args.scene_path);
   const StaticGeometry statics = build_static_geometry(scene);
   crowd::SimulationOptions opt;
@@ -93,13 +106,39 @@ int run_simulate_command(int argc, char** argv) {
   opt.animate = false;
   crowd::CrowdSimulation sim(scene, &statics, opt);
 
-  const long steps = std::lround(args.duration / args.dt);
+  const long steps = step_count(args.duration, args.dt);
+  // trajectories.csv is built in memory, a line per person per step (about 100 bytes), and the
+  // closest-pair figure costs people^2 a step: bound the product before the work.
+  long people = 0;
+  for (const VisitorGroup& g : scene.groups) people += g.size;
+  if (double(people) * double(steps) > kMaxPersonSteps) {
+    char msg[200];
+    std::snprintf(msg, sizeof msg,
+                  "--duration / --dt: %ld steps for %ld visitors is %.3g person-steps (about %.3g "
+                  "GB of CSV in memory); the limit is %.3g",
+                  steps, people, double(people) * double(steps),
+                  double(people) * double(steps) * 100e-9, kMaxPersonSteps);
+    throw Error(msg);
+  }
+  // Checked before the simulation: it writes nothing when stopped, and refuses a bad --out
+  // before minutes of work.
+  const OutputFolder out(args.out);
+  Progress progress(!args.quiet);
   std::string csv = "time,id,group,x,y,vx,vy,heading,anim,dominant\n";
   std::vector<std::vector<glm::dvec2>> paths;
   std::vector<std::uint32_t> ids;
   double min_distance = std::numeric_limits<double>::infinity();
   for (long k = 0; k < steps; ++k) {
+    if (interrupted()) {
+      progress.finish();
+      std::fprintf(stderr,
+                   "synmov simulate: interrupted by signal %d at %.9g of %.9g simulated s; "
+                   "nothing written\n",
+                   interrupted(), sim.time(), args.duration);
+      return kExitInterruptedBase + interrupted();
+    }
     sim.step(args.dt);
+    progress.update("synmov simulate", sim.time(), double(steps) * args.dt, "simulated s");
     const auto people = sim.agents();
     for (const auto& v : people) {
       append_double(csv, sim.time());
@@ -121,9 +160,9 @@ int run_simulate_command(int argc, char** argv) {
         min_distance = std::min(min_distance, std::sqrt(d.x * d.x + d.y * d.y));
       }
   }
-  fs::create_directories(args.out);
-  write_file_atomic(args.out / "trajectories.csv", csv);
-  write_png(args.out / "paths.png",
+  progress.finish();
+  write_file_atomic(out.path("trajectories.csv"), csv);
+  write_png(out.path("paths.png"),
             crowd::draw_paths(scene, sim.core().obstacles(), paths, ids, 40.0));
   if (!args.quiet) {
     const auto st = sim.core().total_stats();

@@ -156,8 +156,9 @@ class DomBuilder final : public nlohmann::json_sax<json> {
 class Reader {
  public:
   explicit Reader(std::string file) : file_(std::move(file)) {}
-  [[noreturn]] void fail(const std::string& path, std::string reason) const {
-    throw SceneError(file_, path, std::move(reason));
+  // Reasons quote the file's keys and strings: escaped, so they cannot drive the terminal.
+  [[noreturn]] void fail(const std::string& path, const std::string& reason) const {
+    throw SceneError(file_, printable(path), printable(reason));
   }
   const std::string& file() const { return file_; }
 
@@ -238,13 +239,10 @@ class Reader {
                      std::to_string(max_len));
     return s;
   }
-  // Ids name objects ("exhibit/<id>") and files, so they are restricted to [A-Za-z0-9_.-].
+  // Ids name objects ("exhibit/<id>") and files: synmov::id_problem says which are allowed.
   std::string id(const json& j, const std::string& path) const {
     std::string s = string(j, path, kMaxIdLength);
-    if (s.empty()) fail(path, "id must not be empty");
-    for (char c : s)
-      if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))
-        fail(path, "id '" + s + "' may only contain letters, digits, '_', '-' and '.'");
+    if (std::string problem = id_problem(s); !problem.empty()) fail(path, std::move(problem));
     return s;
   }
   template <int N>
@@ -291,8 +289,8 @@ void parse_door(const Reader& rd, const json& j, const std::string& path, Door& 
   rd.expect_object(j, path, {"id", "at", "width", "height"});
   door.id = rd.id(rd.required(j, path, "id"), child(path, "id"));
   door.at = rd.point2(rd.required(j, path, "at"), child(path, "at"));
-  door.width = rd.number_or(j, path, "width", door.width, 0.0, 100.0, true);
-  door.height = rd.number_or(j, path, "height", door.height, 0.0, 100.0, true);
+  door.width = rd.number_or(j, path, "width", door.width, kMinSize, 100.0);
+  door.height = rd.number_or(j, path, "height", door.height, kMinSize, 100.0);
 }
 
 void parse_exhibit(const Reader& rd, const json& j, const std::string& path, Exhibit& ex) {
@@ -311,11 +309,9 @@ void parse_exhibit(const Reader& rd, const json& j, const std::string& path, Exh
   ex.at = rd.point2(rd.required(j, path, "at"), child(path, "at"));
   ex.size = painting ? glm::dvec2(1.0, 0.7) : glm::dvec2(0.6, 0.6);
   if (const json* s = rd.optional(j, "size")) {
-    ex.size = rd.vec<2>(*s, child(path, "size"), 0.0, 100.0);
-    for (int i = 0; i < 2; ++i)
-      if (!(ex.size[i] > 0.0)) rd.fail(child(child(path, "size"), std::size_t(i)), "must be > 0");
+    ex.size = rd.vec<2>(*s, child(path, "size"), kMinSize, 100.0);
   }
-  ex.height = rd.number_or(j, path, "height", painting ? 1.6 : 1.0, 0.0, 100.0, true);
+  ex.height = rd.number_or(j, path, "height", painting ? 1.6 : 1.0, kMinSize, 100.0);
   if (const json* y = rd.optional(j, "yaw")) {
     if (painting)
       rd.fail(child(path, "yaw"), "yaw applies to pedestals only (a painting faces into its room)");
@@ -405,8 +401,8 @@ void parse_camera(const Reader& rd, const json& j, const std::string& path, Came
     const glm::dvec3 pos = rd.point3(rd.required(j, path, "position"), child(path, "position"));
     const glm::dvec3 target = rd.point3(rd.required(j, path, "look_at"), child(path, "look_at"));
     const double hfov = rd.number(rd.required(j, path, "hfov_deg"), child(path, "hfov_deg"));
-    if (!(hfov > 0.0 && hfov <= 170.0))
-      rd.fail(child(path, "hfov_deg"), "hfov_deg must be in (0, 170] (got " + fmt(hfov) + ")");
+    if (!(hfov >= kMinHfovDeg && hfov <= 170.0))
+      rd.fail(child(path, "hfov_deg"), "hfov_deg must be in [0.1, 170] (got " + fmt(hfov) + ")");
     // Camera::look_at's conditions, reported with the field's pointer.
     const glm::dvec3 f = target - pos;
     const double len = glm::length(f);
@@ -451,9 +447,9 @@ void parse_group(const Reader& rd, const json& j, const std::string& path, Visit
       rd.fail(child(path, "strategy"),
               "unknown strategy '" + v + "' (casual, time_limited, planned)");
   }
-  g.entry_time = rd.number_or(j, path, "entry_time", g.entry_time, 0.0, 1e6);
+  g.entry_time = rd.number_or(j, path, "entry_time", g.entry_time, 0.0, kMaxSceneSeconds);
   g.entry_door = rd.id(rd.required(j, path, "entry_door"), child(path, "entry_door"));
-  g.time_budget = rd.number_or(j, path, "time_budget", g.time_budget, 0.0, 1e6, true);
+  g.time_budget = rd.number_or(j, path, "time_budget", g.time_budget, 0.0, kMaxSceneSeconds, true);
   g.speed = rd.number_or(j, path, "speed", g.speed, 0.0, kMaxSpeed, true);
 }
 
@@ -507,13 +503,14 @@ Scene parse_scene(std::string_view text, std::string_view source_name) {
       rd.fail("/seed", "seed must be an integer in [0, 2^64)");
     s.seed = seed->get<std::uint64_t>();
   }
-  s.fps = rd.number_or(root, "", "fps", s.fps, 0.0, 1000.0, true);
+  // The range (and why) is the validator's: scenes built in code pass there too.
+  if (const json* f = rd.optional(root, "fps")) s.fps = rd.number(*f, "/fps");
   s.ambient = rd.colour(root, "", "ambient", s.ambient, kMaxIntensity);
 
   const json& fp = rd.required(root, "", "floor_plan");
   rd.expect_object(fp, "/floor_plan", {"wall_height", "wall_thickness", "rooms", "doors"});
   s.plan.wall_height =
-      rd.number_or(fp, "/floor_plan", "wall_height", s.plan.wall_height, 0.0, 100.0, true);
+      rd.number_or(fp, "/floor_plan", "wall_height", s.plan.wall_height, kMinSize, 100.0);
   s.plan.wall_thickness =
       rd.number_or(fp, "/floor_plan", "wall_thickness", s.plan.wall_thickness, 0.01, 2.0);
   rd.required(fp, "/floor_plan", "rooms");
