@@ -183,10 +183,11 @@ inline float dot3(const float* a, const float* b) {
 #if SYNMOV_X86_KERNELS
 // Depth test of pixels [xa, xb] of one row, 8 at a time: the same operations as the scalar loop
 // (two fused multiply-adds, min 1, max 0, multiply by 16777215, cvtps2dq rounding half to even
-// in the default mode, signed compare: all values are below 2^24), so the same bits.
-[[gnu::target("avx2,fma")]] inline int depth_span_avx2(const Plane& z, float fy, int xa, int xb,
-                                                       std::uint32_t id, std::uint32_t* zrow,
-                                                       std::uint32_t* idrow) {
+// in the default mode, signed compare: all values are below 2^24), so the same bits. zrow and
+// idrow point at the tile row's first pixel, which is pixel x0 of the frame (x0 <= xa).
+[[gnu::target("avx2,fma")]] inline int depth_span_avx2(const Plane& z, float fy, int x0, int xa,
+                                                       int xb, std::uint32_t id,
+                                                       std::uint32_t* zrow, std::uint32_t* idrow) {
   const __m256 dadx = _mm256_set1_ps(z.dadx), a0 = _mm256_set1_ps(z.a0);
   const __m256 dady = _mm256_set1_ps(z.dady), vfy = _mm256_set1_ps(fy);
   const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
@@ -200,8 +201,8 @@ inline float dot3(const float* a, const float* b) {
     v = _mm256_min_ps(v, one);   // v < 1 ? v : 1 (NaN -> 1)
     v = _mm256_max_ps(v, zero);  // v > 0 ? v : 0
     const __m256i z24 = _mm256_cvtps_epi32(_mm256_mul_ps(v, scale));
-    __m256i* zp = reinterpret_cast<__m256i*>(zrow + px);
-    __m256i* ip = reinterpret_cast<__m256i*>(idrow + px);
+    __m256i* zp = reinterpret_cast<__m256i*>(zrow + (px - x0));
+    __m256i* ip = reinterpret_cast<__m256i*>(idrow + (px - x0));
     const __m256i old = _mm256_loadu_si256(zp);
     const __m256i pass = _mm256_cmpgt_epi32(old, z24);
     _mm256_storeu_si256(zp, _mm256_blendv_epi8(old, z24, pass));
@@ -212,9 +213,10 @@ inline float dot3(const float* a, const float* b) {
 
 // Depth-fail stencil update of pixels [xa, xb] of one row, 8 at a time: the same depth values
 // as the scalar loop (see depth_span_avx2); a lane whose test fails (not z24 < stored) adds
-// `delta` to its counter. Returns the first pixel not done.
-[[gnu::target("avx2,fma")]] inline int stencil_span_avx2(const Plane& z, float fy, int xa, int xb,
-                                                         std::int32_t delta,
+// `delta` to its counter. zrow and srow point at the tile row's first pixel, pixel x0 of the
+// frame (x0 <= xa). Returns the first pixel not done.
+[[gnu::target("avx2,fma")]] inline int stencil_span_avx2(const Plane& z, float fy, int x0, int xa,
+                                                         int xb, std::int32_t delta,
                                                          const std::uint32_t* zrow,
                                                          std::int32_t* srow) {
   const __m256 dadx = _mm256_set1_ps(z.dadx), a0 = _mm256_set1_ps(z.a0);
@@ -230,9 +232,9 @@ inline float dot3(const float* a, const float* b) {
     v = _mm256_min_ps(v, one);
     v = _mm256_max_ps(v, zero);
     const __m256i z24 = _mm256_cvtps_epi32(_mm256_mul_ps(v, scale));
-    const __m256i old = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(zrow + px));
+    const __m256i old = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(zrow + (px - x0)));
     const __m256i pass = _mm256_cmpgt_epi32(old, z24);
-    __m256i* sp = reinterpret_cast<__m256i*>(srow + px);
+    __m256i* sp = reinterpret_cast<__m256i*>(srow + (px - x0));
     _mm256_storeu_si256(
         sp, _mm256_add_epi32(_mm256_loadu_si256(sp), _mm256_andnot_si256(pass, vdelta)));
   }
@@ -361,18 +363,20 @@ template <bool kAvx2>
       }
       const std::int32_t delta = t.front ? -1 : 1;
       for_each_span(t, x0, x1, y0, y1, [&](int py, int xa, int xb) {
-        const int row = (py - py0) * kTileSize - px0;
+        // Row pointers at the tile row's first pixel (frame pixel px0), indexed by px - px0:
+        // a pointer biased by -px0 would lie before the array, which is undefined.
+        const int row = (py - py0) * kTileSize;
         const float fy = float(py);
         const std::uint32_t* zrow = &s.z[row];
         std::int32_t* srow = &s.stencil[row];
         int px = xa;
 #if SYNMOV_X86_KERNELS
-        if constexpr (kAvx2) px = stencil_span_avx2(t.z, fy, px, xb, delta, zrow, srow);
+        if constexpr (kAvx2) px = stencil_span_avx2(t.z, fy, px0, px, xb, delta, zrow, srow);
 #endif
         for (; px <= xb; ++px) {
           const std::uint32_t z24 =
               depth24_from_float(std::fma(t.z.dady, fy, std::fma(t.z.dadx, float(px), t.z.a0)));
-          if (!(z24 < zrow[px])) srow[px] += delta;
+          if (!(z24 < zrow[px - px0])) srow[px - px0] += delta;
         }
       });
     }
@@ -405,10 +409,11 @@ template <bool kCoverage, bool kAvx2>
       if (x0 > x1 || y0 > y1) continue;
       const std::uint32_t id = (std::uint32_t(c) << kChunkShift) | ti;
       for_each_span(t, x0, x1, y0, y1, [&](int py, int xa, int xb) {
-        const int row = (py - py0) * kTileSize - px0;
+        // Tile row start (frame pixel px0); pixel px is entry px - px0 (see stencil_pass).
+        const int row = (py - py0) * kTileSize;
         if (kCoverage) {
           for (int px = xa; px <= xb; ++px)
-            if (s.count[row + px] < 0xffffu) ++s.count[row + px];
+            if (s.count[row + px - px0] < 0xffffu) ++s.count[row + px - px0];
           return;
         }
         const float fy = float(py);
@@ -416,15 +421,15 @@ template <bool kCoverage, bool kAvx2>
         std::uint32_t* idrow = &s.id[row];
         int px = xa;
 #if SYNMOV_X86_KERNELS
-        if constexpr (kAvx2) px = depth_span_avx2(t.z, fy, xa, xb, id, zrow, idrow);
+        if constexpr (kAvx2) px = depth_span_avx2(t.z, fy, px0, xa, xb, id, zrow, idrow);
 #endif
         for (; px <= xb; ++px) {
           const std::uint32_t z24 =
               depth24_from_float(std::fma(t.z.dady, fy, std::fma(t.z.dadx, float(px), t.z.a0)));
-          const std::uint32_t old = zrow[px];
+          const std::uint32_t old = zrow[px - px0];
           const bool pass = z24 < old;
-          zrow[px] = pass ? z24 : old;
-          idrow[px] = pass ? id : idrow[px];
+          zrow[px - px0] = pass ? z24 : old;
+          idrow[px - px0] = pass ? id : idrow[px - px0];
         }
       });
     }
