@@ -370,8 +370,13 @@ PersonParams draw_person_params(std::uint64_t seed, std::uint64_t person_id) {
                                         {0.30f, 0.08f, 0.03f}};
   p.hair = kHair[rs.next_u64() % 5];
   auto colour = [&](double lo, double hi) {
-    return glm::vec3(float(rs.uniform(lo, hi)), float(rs.uniform(lo, hi)),
-                     float(rs.uniform(lo, hi)));
+    // One draw per statement: a call's arguments are evaluated in no specified order (g++
+    // right to left, clang left to right). Blue, green, red is the order g++ drew them in,
+    // which the golden references hold.
+    const float b = float(rs.uniform(lo, hi));
+    const float g = float(rs.uniform(lo, hi));
+    const float r = float(rs.uniform(lo, hi));
+    return glm::vec3(r, g, b);
   };
   p.shirt = colour(0.03, 0.8);
   p.trousers = colour(0.02, 0.35);

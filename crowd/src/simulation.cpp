@@ -71,8 +71,11 @@ struct CrowdSimulation::Impl {
     const auto& A = core->agents();
     for (int m = 0; m < vg.size; ++m) {
       RandomStream rs(scene.seed, g, std::uint64_t(StreamPurpose::SpawnJitter) + std::uint64_t(m));
-      const glm::dvec2 jitter(rs.uniform(-kSpawnJitter, kSpawnJitter),
-                              rs.uniform(-kSpawnJitter, kSpawnJitter));
+      // One draw per statement (argument order is unspecified: g++ right to left, clang left
+      // to right); y before x is g++'s order, which the golden references hold.
+      const double jy = rs.uniform(-kSpawnJitter, kSpawnJitter);
+      const double jx = rs.uniform(-kSpawnJitter, kSpawnJitter);
+      const glm::dvec2 jitter(jx, jy);
       bool placed = false;
       for (int row = 0; row < kSpawnRows && !placed; ++row)
         for (int c = 0; c < kSpawnCols && !placed; ++c) {

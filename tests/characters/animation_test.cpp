@@ -122,9 +122,12 @@ TEST_SUITE("characters") {
     // A person whose speed wobbles around a threshold (and direction around a sector edge)
     // changes class at most once.
     const CharacterModel& m = person();
-    for (auto [speed, deg, wobble_speed, wobble_deg] :
+    for (const std::array<double, 4>& c :
          {std::array<double, 4>{2.1, 0, 0.08, 0}, std::array<double, 4>{0.15, 0, 0.04, 0},
           std::array<double, 4>{1.2, 45, 0, 6}}) {
+      // Named variables, not a structured binding: the lambdas below capture them, which
+      // C++20 allows for bindings but clang 14 does not implement (P1091R3, clang 16).
+      const double speed = c[0], deg = c[1], wobble_speed = c[2], wobble_deg = c[3];
       const ScriptResult r = run_script(
           m, {}, 200,
           [&](int i) {
