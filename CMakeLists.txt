@@ -18,13 +18,14 @@ option(SYNMOV_WITH_EMBREE "Build modules that cast rays with Embree 3 (crowd/)" 
 option(SYNMOV_BUILD_TESTS "Build the doctest suites in tests/" ON)
 option(SYNMOV_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(SYNMOV_BUILD_FUZZ "Build libFuzzer harnesses in fuzz/ (needs clang)" OFF)
+# Checked builds (cmake/SynmovSanitizers.cmake; README "Building by hand"). SYNMOV_SANITIZE is
+# the -fsanitize= list for every target, e.g. "address,undefined"; empty = none, except that a
+# fuzz build defaults to address,undefined.
+set(SYNMOV_SANITIZE "" CACHE STRING "Sanitizers for every target (-fsanitize=...), e.g. address,undefined")
+option(SYNMOV_GLIBCXX_ASSERTIONS "Build with -D_GLIBCXX_ASSERTIONS (bounds-checked libstdc++)" OFF)
 
 include(cmake/SynmovCompileOptions.cmake)
-if(SYNMOV_BUILD_FUZZ)
-  # Instrument everything the fuzzers reach; the harnesses add -fsanitize=fuzzer themselves.
-  add_compile_options(-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=all -g)
-  add_link_options(-fsanitize=address,undefined)
-endif()
+include(cmake/SynmovSanitizers.cmake)
 
 find_package(Threads REQUIRED)
 find_package(glm REQUIRED)

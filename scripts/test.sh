@@ -1,40 +1,64 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds and runs the whole test suite:
-#  1. g++ Release build: every module's doctest suite and the golden checks (ctest);
-#  2. the golden references again from a g++ Debug and a clang++ Release build;
-#  3. clang build with libFuzzer + ASan/UBSan: each fuzzer for a bounded time (ctest -L fuzz).
-# Exits non-zero on the first failing stage.
+# Installs what is missing, builds and runs the whole test suite, one build per stage:
+#  1. g++ Release: every module's doctest suite, the golden checks and the qemu reproduction
+#     (ctest, all of it), with the benchmarks built;
+#  2. g++ Debug with _GLIBCXX_ASSERTIONS (SYNMOV_GLIBCXX_ASSERTIONS): the suite again, so the
+#     golden references (golden_refs_*) come out of unoptimised code and every checked
+#     libstdc++ access holds;
+#  3. clang++ Release, benchmarks built: the suite again, golden references included, so
+#     neither the code nor a frame depends on the compiler;
+#  4. g++ with AddressSanitizer + UndefinedBehaviorSanitizer (SYNMOV_SANITIZE), -O1: the suite,
+#     halting on the first report, leak checking on (tests/sanitizers/lsan.supp: Mesa only);
+#  5. clang with libFuzzer + ASan/UBSan: each fuzzer for a bounded time (ctest -L fuzz).
+# The qemu reproduction (label repro) runs in stage 1 only; it compares whole runs of the
+# program across CPU models and would take many minutes under a sanitizer.
+# Exits non-zero on the first failing stage; prints each stage's time and the total.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 jobs=$(nproc)
 start=$SECONDS
+# A compiler cache, where there is one, makes reruns cheap; a clean clone works without it.
+launcher=()
+if command -v ccache >/dev/null; then
+  launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+fi
+timings=()
 
-echo "== g++ Release: build and test"
-cmake -S . -B build/ci-gcc -G Ninja -DCMAKE_BUILD_TYPE=Release -DSYNMOV_BUILD_BENCH=ON >/dev/null
-cmake --build build/ci-gcc -j"$jobs"
-ctest --test-dir build/ci-gcc -j"$jobs" --output-on-failure --timeout 900
+# stage NAME BUILD_DIR CTEST_ARGS TARGETS -- CMAKE_ARGS...: configure, build TARGETS (empty:
+# everything), run ctest with CTEST_ARGS; records the stage's time.
+stage() {
+  local name=$1 dir=$2 ctest_args=$3 targets=$4 t0=$SECONDS
+  shift 5
+  echo "== $name: build and test ($dir)"
+  cmake -S . -B "$dir" -G Ninja "${launcher[@]}" "$@" >/dev/null
+  # shellcheck disable=SC2086  # targets is a list of target names
+  cmake --build "$dir" -j"$jobs" ${targets:+--target $targets}
+  local tb=$SECONDS
+  # shellcheck disable=SC2086  # ctest_args is a list of options
+  ctest --test-dir "$dir" -j"$jobs" --output-on-failure --timeout 900 $ctest_args
+  timings+=("$(printf '%-34s %5d s (build %d s, tests %d s)' "$name" $((SECONDS - t0)) \
+    $((tb - t0)) $((SECONDS - tb)))")
+  echo "== $name: passed in $((SECONDS - t0)) s"
+}
 
-# The same golden references must come out of other builds: g++ Debug and clang++ Release
-# (software and GL backends), so a frame does not depend on build type or compiler.
-for cfg in "debug:Debug:g++" "clang:Release:clang++"; do
-  IFS=: read -r name type cxx <<<"$cfg"
-  echo "== golden references from a $cxx $type build"
-  cmake -S . -B "build/ci-$name" -G Ninja -DCMAKE_BUILD_TYPE="$type" -DCMAKE_CXX_COMPILER="$cxx" \
-    -DSYNMOV_BUILD_BENCH=OFF >/dev/null
-  cmake --build "build/ci-$name" -j"$jobs" --target synmov_golden
-  for backend in software gl; do
-    "build/ci-$name/golden/synmov_golden" refs --backend "$backend" \
-      --report "build/ci-$name/golden-refs-$backend.json"
-  done
-done
+stage "g++ Release" build/ci-gcc "" "" -- \
+  -DCMAKE_BUILD_TYPE=Release -DSYNMOV_BUILD_BENCH=ON
+stage "g++ Debug + _GLIBCXX_ASSERTIONS" build/ci-debug "-LE repro" "" -- \
+  -DCMAKE_BUILD_TYPE=Debug -DSYNMOV_GLIBCXX_ASSERTIONS=ON -DSYNMOV_BUILD_BENCH=OFF
+stage "clang++ Release" build/ci-clang "-LE repro" "" -- \
+  -DCMAKE_BUILD_TYPE=Release -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+  -DSYNMOV_BUILD_BENCH=ON
+# -O1: a fraction of -O0's run time under ASan, and the stacks still name every frame.
+stage "g++ ASan + UBSan" build/ci-asan "-LE repro|fuzz" "" -- \
+  -DCMAKE_BUILD_TYPE=Debug -DCMAKE_C_FLAGS_DEBUG="-O1 -g" -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" \
+  -DSYNMOV_SANITIZE=address,undefined -DSYNMOV_BUILD_BENCH=OFF
+stage "clang libFuzzer: bounded fuzzing" build/ci-fuzz "-L fuzz" \
+  "scene_loader_fuzz md3_fuzz" -- \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+  -DSYNMOV_BUILD_FUZZ=ON -DSYNMOV_BUILD_TESTS=OFF -DSYNMOV_BUILD_BENCH=OFF \
+  -DSYNMOV_WITH_GL=OFF -DSYNMOV_WITH_EMBREE=OFF
 
-echo "== clang libFuzzer + sanitizers: bounded fuzzing"
-cmake -S . -B build/ci-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DSYNMOV_BUILD_FUZZ=ON \
-  -DSYNMOV_BUILD_TESTS=OFF -DSYNMOV_BUILD_BENCH=OFF -DSYNMOV_WITH_GL=OFF \
-  -DSYNMOV_WITH_EMBREE=OFF >/dev/null
-cmake --build build/ci-fuzz -j"$jobs" --target scene_loader_fuzz md3_fuzz
-ctest --test-dir build/ci-fuzz -L fuzz --output-on-failure
-
+echo "== stage times"
+printf '   %s\n' "${timings[@]}"
 echo "== all test stages passed in $((SECONDS - start)) s"
