@@ -5,3 +5,6 @@ target_link_libraries(crowd_bench PRIVATE synmov::crowd synmov_bench_harness syn
 add_executable(crowd_stress crowd_stress.cpp)
 target_link_libraries(crowd_stress PRIVATE synmov::crowd synmov_test_support synmov_bench_harness
   synmov_compile_options)
+# A day in the museum with visitors entering and leaving (museum_soak; docs/crowd.md).
+add_executable(museum_soak museum_soak.cpp)
+target_link_libraries(museum_soak PRIVATE synmov::crowd synmov_compile_options)

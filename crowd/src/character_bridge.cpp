@@ -83,6 +83,13 @@ void CharacterBridge::update(std::uint32_t id, glm::dvec2 p, glm::dvec2 v, doubl
   }
 }
 
+void CharacterBridge::remove(std::uint32_t id) {
+  Impl& m = *impl_;
+  SYNMOV_INVARIANT(id >= 1 && id <= m.cls.size(), "removed_person_was_added");
+  m.animators[id - 1].reset();  // the animator refers to the model: it goes first
+  m.models[id - 1].reset();
+}
+
 int CharacterBridge::anim_class(std::uint32_t id) const {
   return int(impl_->cls.at(id - 1));
 }
@@ -117,6 +124,7 @@ void CharacterBridge::update(std::uint32_t id, glm::dvec2, glm::dvec2 v, double,
   const double s = std::sqrt(v.x * v.x + v.y * v.y);
   impl_->cls[id - 1] = s < 0.15 ? 0 : (s < 2.0 ? 1 : 2);
 }
+void CharacterBridge::remove(std::uint32_t) {}
 int CharacterBridge::anim_class(std::uint32_t id) const {
   return impl_->cls.at(id - 1);
 }

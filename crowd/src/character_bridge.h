@@ -28,6 +28,9 @@ class CharacterBridge {
   /// Advances person `id` by dt seconds; `look` is a world point to look at, if any.
   void update(std::uint32_t id, glm::dvec2 position, glm::dvec2 velocity, double heading,
               const std::optional<glm::dvec3>& look, double dt);
+  /// Person `id` has left: frees its model and animator (about 0.9 MB each; a day of visitors
+  /// kept them all). Its class stays readable; it must not be updated or posed again.
+  void remove(std::uint32_t id);
   int anim_class(std::uint32_t id) const;
   std::string anim_name(std::uint32_t id) const;
   /// Appends the posed meshes of `ids` (needs animate). Throws Error otherwise.

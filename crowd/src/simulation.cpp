@@ -188,6 +188,7 @@ void CrowdSimulation::step(double dt) {
       const glm::dvec2 p(A.x[i], A.y[i]), v(A.vx[i], A.vy[i]);
       if (grp.leader.left && geo::length(p - grp.leader.position) <= m.opt.exit_reach) {
         m.core->deactivate(i);
+        m.chars->remove(A.id[i]);
         ++gone;
         continue;
       }

@@ -230,6 +230,23 @@ int wait_bounded(pid_t pid, double seconds) {
   return status;
 }
 
+// Waits until process `pid` catches `sig` (its SigCgt mask in /proc/<pid>/status has the bit),
+// at most `seconds`: a signal sent earlier would meet the default action, however slowly the
+// loaded machine starts the program. Returns false when it never does.
+bool wait_until_catching(pid_t pid, int sig, double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < end) {
+    std::ifstream st("/proc/" + std::to_string(pid) + "/status");
+    std::string line;
+    while (std::getline(st, line))
+      if (line.rfind("SigCgt:", 0) == 0 &&
+          ((std::stoull(line.substr(7), nullptr, 16) >> (sig - 1)) & 1u))
+        return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
 bool any_png(const fs::path& dir) {
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(dir, ec))
@@ -401,7 +418,8 @@ TEST_SUITE("apps") {
     const pid_t pid =
         spawn_synmov({"simulate", "--duration", "30000", "--threads", "1", "--out", out.string()},
                      dir / "log.txt");
-    std::this_thread::sleep_for(std::chrono::milliseconds(800));
+    REQUIRE(wait_until_catching(pid, SIGINT, 30.0));
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
     ::kill(pid, SIGINT);
     const int status = wait_bounded(pid, 20.0);
     std::ifstream log(dir / "log.txt");
