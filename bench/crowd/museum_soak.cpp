@@ -5,7 +5,7 @@
 // own clip: every position and velocity finite; no step's path meets a wall stretch or pedestal
 // of the floor-plan layout (PlanLayout::edge_walls grown by nothing, pedestal footprints), and
 // the smallest clearance of a centre to them; resident memory (VmRSS) sampled every simulated
-// hour must stay within kMaxRssGrowth of the first hour's. Exits 1 when a check fails.
+// hour must stay within the bound below. Exits 1 when a check fails.
 //
 //   museum_soak [--hours H] [--interval S] [--threads N]
 #include <algorithm>
@@ -25,9 +25,13 @@ namespace {
 
 using namespace synmov;
 
-/// Resident memory may grow by at most this factor between the end of the first simulated hour
-/// and any later hour (the state is bounded by the people present; a leak grows with time).
-constexpr double kMaxRssGrowth = 1.25;
+/// Memory bound: resident memory after the first simulated hour may grow by at most
+/// kRssSlackMiB plus kRssPerGroupKiB for every group the scene declares. What a person needs
+/// (model, animator) is freed when the person leaves; what a group keeps (its leader trail
+/// ring of 1024 points, 16 KiB, and its leader's state) stays until the simulation ends, so a
+/// day of groups may grow the state by that much, and nothing may grow with time alone.
+constexpr double kRssSlackMiB = 4.0;
+constexpr double kRssPerGroupKiB = 32.0;
 
 double rss_mib() {
   std::ifstream f("/proc/self/status");
@@ -158,15 +162,17 @@ int main(int argc, char** argv) {
   }
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const bool rss_ok = rss_max <= kMaxRssGrowth * rss_first_hour;
+  const double rss_bound =
+      rss_first_hour + kRssSlackMiB + kRssPerGroupKiB / 1024.0 * double(scene.groups.size());
+  const bool rss_ok = rss_max <= rss_bound;
   const bool ok = non_finite == 0 && crossings == 0 && rss_ok;
   std::printf("  %ld person-steps checked, most present at once %zu\n", samples, max_present);
   std::printf(
       "  non-finite %ld, wall/pedestal crossings %ld, min centre clearance %.4f m "
       "(radius %.2f m)\n",
       non_finite, crossings, min_clearance, r);
-  std::printf("  RSS after hour 1 %.1f MiB, max %.1f MiB (bound x%.2f: %s)\n", rss_first_hour,
-              rss_max, kMaxRssGrowth, rss_ok ? "held" : "EXCEEDED");
+  std::printf("  RSS after hour 1 %.1f MiB, max %.1f MiB (bound %.1f MiB: %s)\n", rss_first_hour,
+              rss_max, rss_bound, rss_ok ? "held" : "EXCEEDED");
   std::printf("  %.0f simulated s in %.0f s of wall time (%.0fx real time)\n", duration, wall_s,
               duration / wall_s);
   std::printf("%s\n", ok ? "PASS" : "FAIL");
