@@ -2,7 +2,8 @@
 #   cmake -S . -B build-fuzz -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
 #         -DSYNMOV_BUILD_FUZZ=ON -DSYNMOV_WITH_GL=OFF
 # With SYNMOV_BUILD_FUZZ the whole build is instrumented (see the top-level CMakeLists.txt).
-# Each harness gets a bounded CTest run (label "fuzz") over a copy of its seed corpus.
+# Each harness gets a bounded CTest run (label "fuzz") over a copy of its seed corpus;
+# scripts/fuzz-long.sh runs them for longer and grows the corpora (docs/robustness.md).
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "SYNMOV_BUILD_FUZZ needs clang (libFuzzer)")
 endif()
