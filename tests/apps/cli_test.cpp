@@ -230,12 +230,20 @@ int wait_bounded(pid_t pid, double seconds) {
   return status;
 }
 
-// Waits until process `pid` catches `sig` (its SigCgt mask in /proc/<pid>/status has the bit),
-// at most `seconds`: a signal sent earlier would meet the default action, however slowly the
-// loaded machine starts the program. Returns false when it never does.
+// Waits until the program started as `pid` catches `sig` (its SigCgt mask in /proc/<pid>/status
+// has the bit), at most `seconds`: a signal sent earlier would meet the default action, however
+// slowly the loaded machine starts the program. The mask is read only once the child runs
+// synmov (its /proc/<pid>/exe): between fork and exec it still has this test's handlers
+// (doctest catches SIGINT), which exec resets. Returns false when it never does.
 bool wait_until_catching(pid_t pid, int sig, double seconds) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  const fs::path exe = fs::canonical(SYNMOV_EXE);
   while (std::chrono::steady_clock::now() < end) {
+    std::error_code ec;
+    if (fs::read_symlink("/proc/" + std::to_string(pid) + "/exe", ec) != exe) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      continue;
+    }
     std::ifstream st("/proc/" + std::to_string(pid) + "/status");
     std::string line;
     while (std::getline(st, line))
@@ -282,7 +290,9 @@ int check_final_files(const fs::path& dir) {
     last = std::max(last, e.path());
   }
   if (std::system("command -v oiiotool > /dev/null 2>&1") == 0)
-    for (const auto& [folder, file] : last_image) {
+    for (const auto& entry : last_image) {
+      // Not a structured binding: clang 14 cannot capture one in CHECK_MESSAGE's lambda.
+      const fs::path& file = entry.second;
       const std::string cmd = "oiiotool '" + file.string() + "' --printstats > /dev/null 2>&1";
       CHECK_MESSAGE(std::system(cmd.c_str()) == 0, file.string());
     }
