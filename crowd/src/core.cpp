@@ -11,8 +11,8 @@
 
 #include "synmov/base/detmath.h"
 #include "synmov/base/geometry2d.h"
-#include "synmov/crowd.h"
 #include "synmov/base/parallel.h"
+#include "synmov/crowd.h"
 
 namespace synmov::crowd {
 
