@@ -1,3 +1,5 @@
+#include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <string>
 
@@ -39,6 +41,11 @@ void append_mesh(DrawList& list, const Mesh& mesh, const Camera& cam, int materi
   if (mesh.normals.size() != mesh.positions.size() ||
       (!mesh.uvs.empty() && mesh.uvs.size() != mesh.positions.size()))
     throw Error("mesh '" + mesh.name + "': normals/uvs do not match the vertex count");
+  if ((mesh.chart >= 0) != !mesh.lightmap.empty() ||
+      (!mesh.lightmap.empty() && mesh.lightmap.size() != mesh.positions.size()))
+    throw Error("mesh '" + mesh.name +
+                "': lightmap coordinates must be given for every vertex exactly when the mesh "
+                "has a chart");
   glm::dvec3 lo(INFINITY), hi(-INFINITY);
   for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
     const glm::vec3& p = mesh.positions[i];
@@ -57,6 +64,7 @@ void append_mesh(DrawList& list, const Mesh& mesh, const Camera& cam, int materi
     v.world = mesh.positions[i];
     v.normal = mesh.normals[i];
     v.uv = mesh.uvs.empty() ? glm::vec2(0.0f) : mesh.uvs[i];
+    v.lightmap = mesh.lightmap.empty() ? glm::vec2(0.0f) : mesh.lightmap[i];
     list.vertices.push_back(v);
   }
   DrawBatch b;
@@ -65,6 +73,9 @@ void append_mesh(DrawList& list, const Mesh& mesh, const Camera& cam, int materi
   b.material = material_offset + mesh.material;
   b.object_id = mesh.object_id;
   b.instance_id = mesh.instance_id;
+  b.chart = mesh.chart;
+  b.light_factor = mesh.light_factor;
+  b.indirect = mesh.indirect;
   for (std::uint32_t idx : mesh.indices) {
     if (idx >= mesh.positions.size())
       throw Error("mesh '" + mesh.name + "': index " + std::to_string(idx) + " out of range");
@@ -74,6 +85,14 @@ void append_mesh(DrawList& list, const Mesh& mesh, const Camera& cam, int materi
 }
 
 }  // namespace
+
+ShadingLight shading_light(const PointLight& l) {
+  ShadingLight s{glm::vec3(l.position), l.intensity, glm::vec3(l.constant, l.linear, l.quadratic)};
+  // A radius so large that 1 / radius^2 is not a normal float means no window.
+  const double inv = 1.0 / (l.radius * l.radius);
+  s.inv_radius2 = (std::isfinite(l.radius) && inv >= double(FLT_MIN)) ? float(inv) : 0.0f;
+  return s;
+}
 
 DrawList make_draw_list(const Scene& scene, const StaticGeometry& statics,
                         std::span<const Mesh> dynamic, std::span<const Material> dynamic_materials,
@@ -90,10 +109,9 @@ DrawList make_draw_list(const Scene& scene, const StaticGeometry& statics,
   list.materials = statics.materials;
   list.materials.insert(list.materials.end(), dynamic_materials.begin(), dynamic_materials.end());
   list.textures = statics.textures.empty() ? nullptr : &statics.textures;
+  list.charts = statics.charts.empty() ? nullptr : &statics.charts;
   list.ambient = scene.ambient;
-  for (const PointLight& l : scene.lights)
-    list.lights.push_back(
-        {glm::vec3(l.position), l.intensity, glm::vec3(l.constant, l.linear, l.quadratic)});
+  for (const PointLight& l : scene.lights) list.lights.push_back(shading_light(l));
   const glm::dmat4 M = camera.clip_from_world();
   for (const Mesh& m : statics.meshes) append_mesh(list, m, camera, 0, M);
   const int dyn_offset = int(statics.materials.size());
@@ -142,6 +160,26 @@ void validate_draw_list(const DrawList& list) {
     if (batch.material < 0 || std::size_t(batch.material) >= list.materials.size())
       throw Error(batch_where(b) + "material " + std::to_string(batch.material) +
                   " is out of range");
+    if (batch.chart >= 0) {
+      if (list.charts == nullptr || std::size_t(batch.chart) >= list.charts->size())
+        throw Error(batch_where(b) + "lightmap chart " + std::to_string(batch.chart) +
+                    " is not in the draw list");
+      const LightmapChart& c = (*list.charts)[batch.chart];
+      const std::size_t n = std::size_t(std::max(c.width, 0)) * std::size_t(std::max(c.height, 0));
+      if (c.width < 1 || c.height < 1 || c.width > kMaxImageSide || c.height > kMaxImageSide ||
+          c.visible.size() != n || c.indirect.size() != n)
+        throw Error(batch_where(b) + "lightmap chart " + std::to_string(batch.chart) +
+                    " is not a non-empty chart with one visibility and one indirect value per "
+                    "texel");
+    } else if (batch.chart != -1) {
+      throw Error(batch_where(b) + "chart " + std::to_string(batch.chart) + " is not -1 or >= 0");
+    }
+    for (float f : batch.light_factor)
+      if (!(f >= 0.0f && f <= 1.0f))
+        throw Error(batch_where(b) + "a light factor is outside [0, 1]");
+    if (!finite3(batch.indirect) || batch.indirect.x < 0 || batch.indirect.y < 0 ||
+        batch.indirect.z < 0)
+      throw Error(batch_where(b) + "indirect light is not finite and >= 0");
     const int tex = list.materials[batch.material].texture;
     if (tex >= 0) {
       if (list.textures == nullptr || std::size_t(tex) >= list.textures->size())

@@ -500,39 +500,19 @@ std::uint16_t ray_cast_shadow(const ShadowVolumes& shadows, const glm::dvec3& p,
   return cast(shadows, p, lights, nearest_instance);
 }
 
-namespace {
-
-// Unoccluded upper bound of a light's irradiance at p: largest RGB component over the
-// attenuation, Lambert cosine taken as 1 (linear units).
-double irradiance_bound(const ShadingLight& l, const glm::dvec3& p) {
-  const double d = glm::length(glm::dvec3(l.position) - p);
-  const double att =
-      double(l.attenuation.x) + double(l.attenuation.y) * d + double(l.attenuation.z) * d * d;
-  const double i = std::max({double(l.intensity.x), double(l.intensity.y), double(l.intensity.z)});
-  return att > 0.0 ? i / att : 0.0;
-}
-
-// The kShadowLabelMinShare rule (lib.h) for a pixel whose mask is non-zero.
-bool visible_shadow(const ShadowVolumes& sv, const glm::vec3& ambient, int x, int y, float depth,
-                    std::uint16_t mask) {
-  if (!std::isfinite(depth)) return false;
-  const glm::dvec3 p = back_project(sv.camera, x, y, depth);
-  double total = std::max({double(ambient.x), double(ambient.y), double(ambient.z)});
-  double blocked = 0.0;
-  for (std::size_t l = 0; l < sv.lights.size(); ++l) {
-    const double e = irradiance_bound(sv.lights[l], p);
-    total += e;
-    if (l < std::size_t(kMaxShadowLights) && (mask >> l) & 1u) blocked += e;
-  }
-  return total > 0.0 && blocked >= kShadowLabelMinShare * total;
-}
-
-}  // namespace
-
 void finish_shadow_channels(const DrawList& list, const RenderOptions& options,
                             const Image<float>& depth, const Image<std::uint16_t>& instance,
-                            const Image<std::uint16_t>& mask, FrameBuffers& fb) {
+                            const ShadowShading& shading, FrameBuffers& fb) {
   const int W = list.width, H = list.height;
+  SYNMOV_INVARIANT(shading.lost.width == W && shading.lost.height == H &&
+                       shading.darkened.width == W && shading.darkened.height == H,
+                   "shadow_shading_has_frame_size");
+  // The shadow channel keeps the lost lights only where the label rule holds, so that a
+  // non-zero shadow pixel, a 50 label (outside people) and a visibly darker pixel coincide.
+  Image<std::uint16_t> mask(W, H, 1, 0);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x)
+      if (shading.darkened.at(x, y) != 0) mask.at(x, y) = shading.lost.at(x, y);
   if (options.channels & kChannelShadow) {
     fb.shadow = mask;
     fb.shadow_instance = Image<std::uint16_t>(W, H, 1, 0);
@@ -547,8 +527,7 @@ void finish_shadow_channels(const DrawList& list, const RenderOptions& options,
       for (int x = 0; x < W; ++x) {
         if (instance.at(x, y) != 0)
           lab.at(x, y) = 255;
-        else if (mask.at(x, y) != 0 && list.shadows != nullptr &&
-                 visible_shadow(*list.shadows, list.ambient, x, y, depth.at(x, y), mask.at(x, y)))
+        else if (mask.at(x, y) != 0)
           lab.at(x, y) = 50;
       }
     if (options.label_boundary_band) {

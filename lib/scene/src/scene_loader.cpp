@@ -329,8 +329,23 @@ void parse_exhibit(const Reader& rd, const json& j, const std::string& path, Exh
   ex.albedo = rd.colour(j, path, "albedo", ex.albedo, 1.0);
 }
 
+// Where 1 / (c + l d + q d^2) falls to kDefaultRadiusFalloff of its value at d = 0 (at d = 1
+// when c is 0), bounded to [kMinLightRadius, kMaxLightRadius]; kMaxLightRadius when it never
+// falls that far (constant attenuation only).
+double default_light_radius(const PointLight& l) {
+  const double c = l.constant, lin = l.linear, q = l.quadratic;
+  const double ref = c > 0.0 ? c : c + lin + q;
+  const double target = ref / kDefaultRadiusFalloff;  // c + l d + q d^2 = target
+  double r = kMaxLightRadius;
+  if (q > 0.0)
+    r = (-lin + std::sqrt(lin * lin + 4.0 * q * (target - c))) / (2.0 * q);
+  else if (lin > 0.0)
+    r = (target - c) / lin;
+  return std::clamp(r, kMinLightRadius, kMaxLightRadius);
+}
+
 void parse_light(const Reader& rd, const json& j, const std::string& path, PointLight& l) {
-  rd.expect_object(j, path, {"id", "position", "intensity", "attenuation"});
+  rd.expect_object(j, path, {"id", "position", "intensity", "attenuation", "radius"});
   l.id = rd.id(rd.required(j, path, "id"), child(path, "id"));
   l.position = rd.point3(rd.required(j, path, "position"), child(path, "position"));
   l.intensity = rd.colour(j, path, "intensity", l.intensity, kMaxIntensity);
@@ -339,6 +354,11 @@ void parse_light(const Reader& rd, const json& j, const std::string& path, Point
     if (!(att.x + att.y + att.z > 0.0))
       rd.fail(child(path, "attenuation"), "attenuation [c, l, q] must not be all zero");
     l.constant = float(att.x), l.linear = float(att.y), l.quadratic = float(att.z);
+  }
+  if (const json* r = rd.optional(j, "radius")) {
+    l.radius = rd.number(*r, child(path, "radius"), kMinLightRadius, kMaxLightRadius);
+  } else {
+    l.radius = default_light_radius(l);
   }
 }
 

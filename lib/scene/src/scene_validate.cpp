@@ -12,6 +12,7 @@
 #include "synmov/base/geometry2d.h"
 #include "synmov/scene/loader.h"
 #include "synmov/scene/plan_layout.h"
+#include "synmov/scene/static_geometry.h"
 
 namespace synmov::scene_detail {
 
@@ -482,6 +483,10 @@ class Validator {
 
   void check_lights() const {
     unique_ids(s_.lights, "/lights");
+    if (s_.lights.size() > std::size_t(kMaxBakedLights))
+      fail("/lights", std::to_string(s_.lights.size()) + " lights; at most " +
+                          std::to_string(kMaxBakedLights) +
+                          " are supported (each is baked and has one bit of the shadow mask)");
     for (std::size_t i = 0; i < s_.lights.size(); ++i) {
       const PointLight& l = s_.lights[i];
       const std::string path = "/lights/" + std::to_string(i);
@@ -502,6 +507,8 @@ class Validator {
             l.constant + l.linear + l.quadratic > 0.0f) ||
           !std::isfinite(l.constant + l.linear + l.quadratic))
         fail(path + "/attenuation", "attenuation must be >= 0, finite and not all zero");
+      if (!(l.radius >= kMinLightRadius && l.radius <= 1.0e30))
+        fail(path + "/radius", "radius must be a number >= 1 mm");
     }
   }
 

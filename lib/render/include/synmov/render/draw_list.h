@@ -1,6 +1,7 @@
 // synmov render: the draw list both backends rasterize (everything but rasterization).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <glm/glm.hpp>
 #include <span>
@@ -18,6 +19,7 @@ struct DrawVertex {
   glm::vec3 world;   ///< world position, metres (for shading)
   glm::vec3 normal;  ///< world unit normal
   glm::vec2 uv;
+  glm::vec2 lightmap{0.0f};  ///< chart coordinates in texels (batches with chart >= 0)
 };
 
 /// A run of triangles sharing material and ids, drawn in list order.
@@ -26,12 +28,19 @@ struct DrawBatch {
   int material = 0;
   std::uint16_t object_id = 0;
   std::uint16_t instance_id = 0;
+  /// Baked light: chart >= 0 samples DrawList::charts[chart] at the interpolated
+  /// DrawVertex::lightmap; chart -1 uses light_factor and indirect (Mesh, static_geometry.h).
+  int chart = -1;
+  std::array<float, kMaxBakedLights> light_factor = Mesh::filled_light_factors(1.0f);
+  glm::vec3 indirect{0.0f};
 };
 
 struct ShadingLight {
   glm::vec3 position;     ///< world, metres
   glm::vec3 intensity;    ///< linear RGB
   glm::vec3 attenuation;  ///< constant, linear, quadratic
+  /// float(1 / radius^2) (PointLight::radius), 0 for no range window.
+  float inv_radius2 = 0.0f;
 };
 
 /// A frame's draw list for one camera. Submission order is the batch order then index order;
@@ -47,12 +56,16 @@ struct DrawList {
   std::vector<DrawBatch> batches;
   std::vector<Material> materials;
   const std::vector<Image<std::uint8_t>>* textures = nullptr;  ///< may be null when none used
+  const std::vector<LightmapChart>* charts = nullptr;  ///< may be null when no batch has a chart
   glm::vec3 ambient{0.0f};
   std::vector<ShadingLight> lights;
   /// Shadow volumes of this frame (build_shadow_volumes), or null for no shadows. Not owned;
   /// must outlive every render of the list. Its light indices refer to `lights`.
   const ShadowVolumes* shadows = nullptr;
 };
+
+/// The shading form of a scene light (inv_radius2 from PointLight::radius).
+ShadingLight shading_light(const PointLight& l);
 
 /// Builds the draw list for one camera: static geometry then dynamic meshes, meshes whose
 /// bounding box lies wholly outside the view frustum skipped. Dynamic meshes use materials

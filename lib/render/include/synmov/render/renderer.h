@@ -46,7 +46,12 @@ struct FrameBuffers {
   Image<std::uint32_t> window_depth;  ///< round(d * 0xffffff), 24 bits
   Image<std::uint16_t> instance;
   Image<std::uint16_t> object;
-  Image<std::uint16_t> shadow;           ///< bit l set: light l blocked (kChannelShadow)
+  /// bit l set: light l blocked and the pixel visibly darker for it (docs/shadows.md;
+  /// kChannelShadow)
+  Image<std::uint16_t> shadow;
+  /// The raw stencil mask (bit l: inside light l's shadow volumes), for checks of the volumes
+  /// against ray casts (kChannelShadow)
+  Image<std::uint16_t> shadow_stencil;
   Image<std::uint16_t> shadow_instance;  ///< person whose shadow it is, 0 = none (kChannelShadow)
   Image<std::uint8_t> labels;            ///< CDnet 2014 labels (kChannelLabels)
 };

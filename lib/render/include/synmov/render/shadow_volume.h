@@ -15,7 +15,7 @@ namespace synmov {
 
 /// Lights beyond this many (in DrawList::lights order) cast no shadows: the shadow channel is a
 /// 16-bit mask.
-inline constexpr int kMaxShadowLights = 16;
+inline constexpr int kMaxShadowLights = kMaxBakedLights;
 /// A light reaches a caster when its largest intensity component, attenuated at the distance
 /// from the light to the caster's bounding box, is at least this irradiance (linear units;
 /// about a tenth of the smallest sRGB step above black for albedo 1).
@@ -88,22 +88,31 @@ double segment_triangle(const glm::dvec3& p, const glm::dvec3& d, const glm::dve
 /// Hits this close to the surface point (metres) are the surface itself (depth quantisation).
 inline constexpr double kShadowRayOffset = 2.0e-3;
 
-/// A pixel is labelled shadow (50) only where the people's shadow takes away at least this
-/// share of the light that can reach the surface point: the blocked lights' unoccluded upper
-/// bound of irradiance (Lambert cosine taken as 1, largest RGB component, attenuated at the
-/// point's distance) over the ambient term plus the same bound summed over every light. A
-/// person blocking only a faint distant light (seen through a door, say) does not darken the
-/// surface visibly, and the ground truth does not call it shadow; the shadow channel's mask
-/// still records every blocked light.
+/// A pixel is labelled shadow (50) where the people's shadow takes away at least this share of
+/// the light the pixel would get with nobody there, measured on the rendered colour itself:
+/// with cf and c the clamped linear colours without and with the shadow, (c.r + c.g) + c.b <=
+/// kShadowKeepShare * ((cf.r + cf.g) + cf.b) (docs/shading.md). Both are computed in the
+/// shading of both backends from the same per-light terms, so the label and the pixels agree.
 inline constexpr double kShadowLabelMinShare = 0.1;
+/// 1 - kShadowLabelMinShare as the float the shaders compare with.
+inline constexpr float kShadowKeepShare = 0.9f;
 
-/// Shared post-pass of both backends: from the frame's metric depth, instance ids and stencil
-/// shadow mask, fills fb.shadow_instance (kChannelShadow) and fb.labels (kChannelLabels; the
-/// shadow label follows kShadowLabelMinShare).
-/// `depth`, `instance`, `mask` are of the frame's size.
+/// What a backend's shading leaves for the shadow channels, per pixel (frame size, row 0 top):
+/// `lost` bit l: light l's stencil bit is set and its contribution there is non-zero in some
+/// channel; `darkened`: 1 where the kShadowLabelMinShare rule holds. Both 0 where the stencil
+/// mask is 0 or nothing is drawn.
+struct ShadowShading {
+  Image<std::uint16_t> lost;
+  Image<std::uint8_t> darkened;
+};
+
+/// Shared post-pass of both backends: from the frame's metric depth, instance ids and the
+/// shading's ShadowShading, fills fb.shadow (= lost where darkened, else 0), fb.shadow_instance
+/// (ray casts to the lost lights where darkened; kChannelShadow) and fb.labels (50 where
+/// darkened and no person; kChannelLabels).
 void finish_shadow_channels(const DrawList& list, const RenderOptions& options,
                             const Image<float>& depth, const Image<std::uint16_t>& instance,
-                            const Image<std::uint16_t>& mask, FrameBuffers& fb);
+                            const ShadowShading& shading, FrameBuffers& fb);
 
 /// Agreement of a stencil shadow mask with ray casts on every `stride`-th pixel in x and y.
 struct ShadowAgreement {

@@ -19,7 +19,15 @@ struct PointLight {
   float constant = 1.0f;      ///< attenuation, >= 0; constant + linear + quadratic > 0
   float linear = 0.0f;        ///< per metre
   float quadratic = 0.0f;     ///< per square metre
+  /// Range, metres, > 0. The contribution is multiplied by the window
+  /// (max(0, 1 - (d / radius)^4))^2, so it is exactly zero at d >= radius: culling by range is
+  /// exact (docs/shading.md). A scene file may omit it: the loader then puts it where the
+  /// unwindowed attenuation falls to kDefaultRadiusFalloff of its value at d = 0.
+  double radius = 1.0e30;
 };
+/// Default light radius: the distance where 1 / (c + l d + q d^2) falls to this fraction of
+/// 1 / c (or of 1 / (c + l + q) when c is 0).
+inline constexpr double kDefaultRadiusFalloff = 1.0 / 256.0;
 
 struct Room {
   std::string id;
