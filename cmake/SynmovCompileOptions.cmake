@@ -31,5 +31,7 @@ function(synmov_test name)
   target_link_libraries(${name} PRIVATE ${T_DEPS} doctest::doctest synmov_compile_options)
   target_compile_definitions(${name} PRIVATE
     SYNMOV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SYNMOV_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  doctest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}")
+  # Every test bakes light into one cache in the build tree, never into the user's home.
+  doctest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}"
+    ENVIRONMENT "SYNMOV_CACHE_DIR=${PROJECT_BINARY_DIR}/bake-cache")
 endfunction()

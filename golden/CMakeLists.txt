@@ -31,6 +31,11 @@ foreach(backend software gl)
     set_tests_properties(golden_refs_${backend} golden_repro_${backend} PROPERTIES LABELS golden)
   endif()
 endforeach()
+if(TARGET synmov_raster AND TARGET synmov_world)
+  add_test(NAME golden_cull COMMAND ${golden_run} cull --backend software --threads 2
+    --report ${golden_out}/cull.json)
+  set_tests_properties(golden_cull PROPERTIES LABELS golden)
+endif()
 if(TARGET synmov_raster AND TARGET synmov_gl_backend)
   add_test(NAME golden_cross COMMAND ${golden_run} cross --report ${golden_out}/cross.json)
   # The museum again at 1280x720 (cross only: no stored references at this size).
@@ -38,6 +43,13 @@ if(TARGET synmov_raster AND TARGET synmov_gl_backend)
     COMMAND ${golden_run} cross --only museum --museum-size 1280x720
       --report ${golden_out}/cross_museum_hd.json)
   set_tests_properties(golden_cross golden_cross_museum_hd PROPERTIES LABELS golden)
+endif()
+
+# The golden checks share the build tree's light-bake cache (docs/lighting.md).
+get_property(golden_tests DIRECTORY PROPERTY TESTS)
+if(golden_tests)
+  set_tests_properties(${golden_tests} PROPERTIES
+    ENVIRONMENT "SYNMOV_CACHE_DIR=${CMAKE_BINARY_DIR}/bake-cache")
 endif()
 
 # Same references from a clang++ build: configures a second build tree of synmov_golden only

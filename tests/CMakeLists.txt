@@ -25,5 +25,6 @@ if(TARGET synmov)
   add_test(NAME hostile_corpus
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile/run_corpus.sh $<TARGET_FILE:synmov>
             ${CMAKE_CURRENT_BINARY_DIR}/hostile_corpus)
-  set_tests_properties(hostile_corpus PROPERTIES LABELS "apps;hostile" TIMEOUT 600)
+  set_tests_properties(hostile_corpus PROPERTIES LABELS "apps;hostile" TIMEOUT 600
+    ENVIRONMENT "SYNMOV_CACHE_DIR=${PROJECT_BINARY_DIR}/bake-cache")
 endif()

@@ -1,6 +1,7 @@
 // `synmov render`: frames and ground truth of a scene, per camera and frame, into a folder.
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <numeric>
@@ -48,6 +49,11 @@ options:
   --size WxH          render size; intrinsics are scaled to keep the field of view
   --threads N         worker threads (default: hardware threads); output does not depend on it
   --backend NAME      software (default) or gl (OSMesa llvmpipe)
+  --texel METRES      lightmap texel side (default 0.25); 0 = no bake: light then passes
+                      through walls and static objects cast no shadow (docs/lighting.md)
+  --bake-cache DIR    where baked lightmaps are kept (default $SYNMOV_CACHE_DIR, else
+                      $XDG_CACHE_HOME/synmov, else ~/.cache/synmov); "" = none
+  --no-cull           draw every room and every shadow volume (same pixels, slower)
   --out DIR           output folder (default ./out)
   --quiet             no progress bar
 )";
@@ -58,6 +64,9 @@ struct RenderArgs {
   std::vector<std::string> cameras;
   ChannelMask channels = kChannelRgb | kChannelDepth | kChannelInstance;
   int width = 0, height = 0;
+  double texel = 0.25;
+  std::string bake_cache = "default";
+  bool cull = true;
   int threads = 0;
   std::string backend = "software";
   fs::path out = "out";
@@ -106,6 +115,18 @@ RenderArgs parse_args(int argc, char** argv) {
       a.backend = r.value(tok);
       if (a.backend != "software" && a.backend != "gl")
         throw UsageError("--backend: unknown backend '" + a.backend + "' (software, gl)");
+    } else if (tok == "--texel") {
+      const std::string v = r.value(tok);
+      char* end = nullptr;
+      const double t = std::strtod(v.c_str(), &end);
+      if (end == v.c_str() || *end != '\0' || !(t == 0.0 || (t >= 0.01 && t <= 10.0)))
+        throw UsageError("--texel: expected 0 or metres in [0.01, 10], got '" + v + "'");
+      a.texel = t;
+    } else if (tok == "--bake-cache") {
+      a.bake_cache = r.value(tok);
+    } else if (tok == "--no-cull") {
+      r.no_value(tok);
+      a.cull = false;
     } else if (tok == "--out") {
       a.out = r.value(tok);
     } else if (tok == "--quiet") {
@@ -196,6 +217,9 @@ int run_render_command(int argc, char** argv) {
   std::unique_ptr<Renderer> renderer = make_backend(args.backend, threads);
   WorldOptions wo;
   wo.threads = threads;
+  wo.texel_size = args.texel;
+  wo.bake_cache = args.bake_cache;
+  wo.cull = args.cull;
   World world(scene, wo);
   if (!world.visitor_groups_simulated())
     std::fprintf(stderr,

@@ -4,6 +4,7 @@
 //                                                             golden/refs; compare by default
 //   synmov_golden cross                                       software vs GL, pixel by pixel
 //   synmov_golden repro --backend software|gl                 thread counts / processes agree
+//   synmov_golden cull [--backend software|gl]                culled == unculled museum frames
 //   synmov_golden hashes --backend software|gl [--threads N]  print hashes (child processes)
 //   synmov_golden dump --backend software|gl --out DIR         PNGs of rgb and ids to look at
 //   synmov_golden selftest --out DIR                           the checks themselves can fail
@@ -517,6 +518,58 @@ int compare_hash_sets(const std::string& label, const std::map<std::string, std:
   return bad ? 1 : 0;
 }
 
+// Culled against unculled (docs/lighting.md, culling): the museum with its people from every
+// camera at several frames, rendered by one backend with WorldOptions::cull on and off; every
+// channel's hash must be equal, and the report says what culling skipped.
+int cmd_cull(const Options& o, json& report) {
+  const std::string backend = o.backend.empty() ? "software" : o.backend;
+  if (!have_backend(backend)) usage("cull needs a built backend");
+  auto r = make_backend(backend);
+  synmov::WorldOptions on, off;
+  off.cull = false;
+  synmov::World culled(synmov::builtin_museum(), on), unculled(synmov::builtin_museum(), off);
+  synmov::RenderOptions ro;
+  ro.channels = synmov::kAllChannels;
+  ro.threads = o.threads;
+  int failures = 0;
+  for (int frame : synmov::golden::cull_check_frames()) {
+    const synmov::FrameContent a = culled.people_at(frame), b = unculled.people_at(frame);
+    for (const synmov::Camera& full : culled.scene().cameras) {
+      if (!o.only.empty() && full.id.find(o.only) == std::string::npos) continue;
+      const synmov::Camera cam = full.resized(o.museum_w, o.museum_h);
+      synmov::DrawList la = culled.draw_list(a, cam), lb = unculled.draw_list(b, cam);
+      const synmov::ShadowVolumes va = culled.shadow_volumes(a, la, cam),
+                                  vb = unculled.shadow_volumes(b, lb, cam);
+      la.shadows = &va;
+      lb.shadows = &vb;
+      const auto ha = synmov::golden::channel_hashes(r->render(la, ro));
+      const auto hb = synmov::golden::channel_hashes(r->render(lb, ro));
+      std::vector<std::string> differ;
+      for (const auto& [k, v] : hb)
+        if (ha.count(k) == 0 || ha.at(k) != v) differ.push_back(k);
+      if (ha.size() != hb.size()) differ.push_back("(channel set)");
+      const auto rooms = culled.visible_rooms(cam);
+      int n_rooms = 0;
+      for (auto v : rooms) n_rooms += v;
+      std::printf("[cull] frame %5d %-16s rooms %d/%zu triangles %7zu/%7zu volume tris %7lld/%7lld %s\n",
+                  frame, cam.id.c_str(), n_rooms, rooms.size(), la.indices.size() / 3,
+                  lb.indices.size() / 3, (long long)va.stats.volume_triangles,
+                  (long long)vb.stats.volume_triangles, differ.empty() ? "PASS" : "FAIL");
+      for (const std::string& k : differ) std::printf("[cull]   channel %s differs\n", k.c_str());
+      failures += differ.empty() ? 0 : 1;
+      report["cull"].push_back({{"frame", frame},
+                                {"camera", cam.id},
+                                {"rooms_visible", n_rooms},
+                                {"triangles_culled", la.indices.size() / 3},
+                                {"triangles_unculled", lb.indices.size() / 3},
+                                {"volume_triangles_culled", va.stats.volume_triangles},
+                                {"volume_triangles_unculled", vb.stats.volume_triangles},
+                                {"differing_channels", differ}});
+    }
+  }
+  return failures;
+}
+
 int cmd_repro(const Options& o, json& report) {
   if (!have_backend(o.backend)) usage("repro needs --backend software|gl");
   auto r = make_backend(o.backend);
@@ -553,6 +606,8 @@ int main(int argc, char** argv) {
       failures = cmd_cross(o, report);
     else if (o.command == "repro")
       failures = cmd_repro(o, report);
+    else if (o.command == "cull")
+      failures = cmd_cull(o, report);
     else if (o.command == "hashes")
       return cmd_hashes(o);
     else if (o.command == "dump")

@@ -594,6 +594,8 @@ constexpr struct {
 
 }  // namespace
 
+std::vector<int> cull_check_frames() { return {0, 400, 800, 1500, 2300, 2800, 2900}; }
+
 std::vector<std::string> museum_people_names() {
   std::vector<std::string> v;
   for (const auto& p : kPeopleFrames) v.push_back("museum_people_" + file_safe(p.camera));
@@ -628,15 +630,18 @@ std::vector<std::unique_ptr<GoldenScene>> museum_people_scenes(int width, int he
 
 std::vector<std::unique_ptr<GoldenScene>> museum_scenes(int width, int height) {
   std::vector<std::unique_ptr<GoldenScene>> v;
-  const Scene museum = builtin_museum();
-  for (const Camera& cam : museum.cameras) {
+  WorldOptions wo;
+  wo.people = false;
+  auto world = std::make_shared<World>(builtin_museum(), wo);
+  const FrameContent nobody = world->people_at(0);
+  for (const Camera& cam : world->scene().cameras) {
     auto s = std::make_unique<GoldenScene>();
     s->name = "museum_" + file_safe(cam.id);
-    s->description = "built-in museum from camera " + cam.id;
-    s->scene = museum;
-    s->statics = build_static_geometry(museum);
+    s->description = "built-in museum (baked light, nobody in it) from camera " + cam.id;
+    s->scene = world->scene();
     s->camera = cam.resized(width, height);
-    s->list = make_draw_list(s->scene, s->statics, {}, {}, s->camera);
+    s->list = world->draw_list(nobody, s->camera);
+    s->world = world;
     v.push_back(std::move(s));
   }
   return v;

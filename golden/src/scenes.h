@@ -49,4 +49,8 @@ std::vector<std::string> museum_people_names();
 /// Empty when this build cannot simulate the museum's visitor groups (no crowd/).
 std::vector<std::unique_ptr<GoldenScene>> museum_people_scenes(int width, int height);
 
+/// Frames of the museum the culling check renders from every camera (increasing: one
+/// simulation reaches them all).
+std::vector<int> cull_check_frames();
+
 }  // namespace synmov::golden

@@ -23,6 +23,7 @@ configure_file(src/museum_json.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/museum_json.cp
 synmov_module(scene
   SOURCES
     src/camera.cpp
+    src/cells.cpp
     src/floor_plan.cpp
     src/scene_loader.cpp
     src/scene_museum.cpp

@@ -2,11 +2,15 @@
 // shadow volumes (docs/shadows.md). Moved here from the command line so that it exists once.
 #include "synmov/world.h"
 
+#include <cmath>
 #include <cstdint>
 
 #include "synmov/characters.h"
 #ifdef SYNMOV_WORLD_HAVE_CROWD
 #include "synmov/crowd.h"
+#endif
+#ifdef SYNMOV_WORLD_HAVE_LIGHT
+#include "synmov/light.h"
 #endif
 
 namespace synmov {
@@ -35,8 +39,31 @@ CharacterInput placement_input(const PersonPlacement& p, double time) {
 
 }  // namespace
 
+struct World::Light {
+#ifdef SYNMOV_WORLD_HAVE_LIGHT
+  std::unique_ptr<light::DynamicLighting> dynamic;
+#endif
+};
+
 World::World(const Scene& scene, WorldOptions options)
-    : scene_(scene), options_(options), statics_(build_static_geometry(scene_)) {}
+    : scene_(scene), options_(options), layout_(plan_layout(scene_)),
+      statics_(build_static_geometry(scene_)) {
+  if (!(options_.texel_size >= 0.0) || !std::isfinite(options_.texel_size))
+    throw Error("world: texel_size must be >= 0 metres (0 = no bake)");
+#ifdef SYNMOV_WORLD_HAVE_LIGHT
+  if (options_.texel_size > 0.0) {
+    light::BakeOptions bo;
+    bo.texel_size = options_.texel_size;
+    bo.threads = options_.threads;
+    const std::string dir =
+        options_.bake_cache == "default" ? light::default_cache_dir() : options_.bake_cache;
+    statics_ = light::bake_static_light_cached(scene_, statics_, bo, dir).geometry;
+    light_ = std::make_unique<Light>();
+    light_->dynamic = std::make_unique<light::DynamicLighting>(scene_, statics_);
+  }
+#endif
+  mesh_rooms_ = static_mesh_rooms(scene_, statics_);
+}
 
 World::~World() = default;
 
@@ -95,16 +122,34 @@ FrameContent World::people_at(int frame) {
   for (std::size_t i = 0; i < people_->animators.size(); ++i)
     append_pose(pose_person(people_->models[i], people_->animators[i].state(), people_->ids[i]),
                 c.dynamic, c.dynamic_materials);
+#ifdef SYNMOV_WORLD_HAVE_LIGHT
+  // People are lit by the lights that reach them past the static geometry.
+  if (light_)
+    for (Mesh& m : c.dynamic) light_->dynamic->light_mesh(m);
+#endif
   return c;
 }
 
+std::vector<std::uint8_t> World::visible_rooms(const Camera& camera) const {
+  if (!options_.cull) return std::vector<std::uint8_t>(scene_.plan.rooms.size(), 1);
+  return synmov::visible_rooms(scene_, layout_, camera);
+}
+
 DrawList World::draw_list(const FrameContent& content, const Camera& camera) const {
-  return make_draw_list(scene_, statics_, content.dynamic, content.dynamic_materials, camera);
+  std::vector<std::uint8_t> seen;
+  if (options_.cull) seen = static_meshes_seen(mesh_rooms_, visible_rooms(camera));
+  return make_draw_list(scene_, statics_, content.dynamic, content.dynamic_materials, camera,
+                        seen);
 }
 
 ShadowVolumes World::shadow_volumes(const FrameContent& content, const DrawList& list,
                                     const Camera& camera) const {
-  return build_shadow_volumes(content.dynamic, list.lights, camera);
+  ShadowCulling culling;
+  if (options_.cull)
+    culling.lights = needed_shadow_lights(list);
+  else
+    culling = ShadowCulling{false, false, 0xffffu};
+  return build_shadow_volumes(content.dynamic, list.lights, camera, culling);
 }
 
 FrameBuffers World::render(Renderer& renderer, const FrameContent& content, const Camera& camera,

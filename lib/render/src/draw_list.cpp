@@ -96,7 +96,10 @@ ShadingLight shading_light(const PointLight& l) {
 
 DrawList make_draw_list(const Scene& scene, const StaticGeometry& statics,
                         std::span<const Mesh> dynamic, std::span<const Material> dynamic_materials,
-                        const Camera& camera) {
+                        const Camera& camera, std::span<const std::uint8_t> static_drawn) {
+  if (!static_drawn.empty() && static_drawn.size() != statics.meshes.size())
+    throw Error("make_draw_list: static_drawn has " + std::to_string(static_drawn.size()) +
+                " entries for " + std::to_string(statics.meshes.size()) + " static meshes");
   if (camera.width <= 0 || camera.height <= 0 || !(camera.fx > 0) || !(camera.fy > 0) ||
       !(camera.near > 0))
     throw Error("camera '" + camera.id +
@@ -113,7 +116,8 @@ DrawList make_draw_list(const Scene& scene, const StaticGeometry& statics,
   list.ambient = scene.ambient;
   for (const PointLight& l : scene.lights) list.lights.push_back(shading_light(l));
   const glm::dmat4 M = camera.clip_from_world();
-  for (const Mesh& m : statics.meshes) append_mesh(list, m, camera, 0, M);
+  for (std::size_t i = 0; i < statics.meshes.size(); ++i)
+    if (static_drawn.empty() || static_drawn[i]) append_mesh(list, statics.meshes[i], camera, 0, M);
   const int dyn_offset = int(statics.materials.size());
   for (const Mesh& m : dynamic) {
     if (m.material < 0 || std::size_t(m.material) >= dynamic_materials.size())

@@ -83,18 +83,13 @@ ShadowCaster prepare_caster(const Mesh& mesh, const glm::dmat4& M) {
   return c;
 }
 
-// Distance (metres) within which light `l` reaches kShadowReachIrradiance; +inf when it never
-// falls below, -1 when it never reaches it.
+// Distance (metres) beyond which light `l` contributes exactly nothing (its range window,
+// docs/shading.md), with a slack for the float evaluation of the window at the pixel; +inf
+// for a light without a window.
 double light_reach(const ShadingLight& l) {
-  const double imax =
-      std::max({double(l.intensity.x), double(l.intensity.y), double(l.intensity.z)});
-  if (!(imax > 0.0)) return -1.0;
-  const double k = imax / double(kShadowReachIrradiance);
-  const double c = l.attenuation.x, lin = l.attenuation.y, q = l.attenuation.z;
-  if (c >= k) return -1.0;
-  if (q > 0.0) return (-lin + std::sqrt(lin * lin - 4.0 * q * (c - k))) / (2.0 * q);
-  if (lin > 0.0) return (k - c) / lin;
-  return std::numeric_limits<double>::infinity();
+  if (!(l.inv_radius2 > 0.0f)) return std::numeric_limits<double>::infinity();
+  const double radius = 1.0 / std::sqrt(double(l.inv_radius2));
+  return radius * (1.0 + kReachRelativeSlack) + kReachSlack;
 }
 
 double box_distance(const glm::dvec3& p, const glm::dvec3& lo, const glm::dvec3& hi) {
@@ -186,7 +181,8 @@ void emit_volume(ShadowVolumes& sv, const ShadowCaster& c, const glm::dvec3& L, 
 }  // namespace
 
 ShadowVolumes build_shadow_volumes(std::span<const Mesh> casters,
-                                   std::span<const ShadingLight> lights, const Camera& camera) {
+                                   std::span<const ShadingLight> lights, const Camera& camera,
+                                   const ShadowCulling& culling) {
   ShadowVolumes sv;
   sv.camera = camera;
   sv.lights.assign(lights.begin(), lights.end());
@@ -205,17 +201,21 @@ ShadowVolumes build_shadow_volumes(std::span<const Mesh> casters,
   out.materials.push_back(Material{});
   for (int li = 0; li < n_lights; ++li) {
     const ShadingLight& l = lights[li];
+    if (!((culling.lights >> li) & 1u)) {
+      sv.stats.volumes_not_needed += int(sv.casters.size());
+      continue;
+    }
     const glm::dvec3 L(l.position);
     const double reach = light_reach(l);
     DrawBatch batch;
     batch.first_index = std::uint32_t(out.indices.size());
     for (std::uint32_t ci = 0; ci < sv.casters.size(); ++ci) {
       const ShadowCaster& c = sv.casters[ci];
-      if (!(box_distance(L, c.lo, c.hi) <= reach)) {
+      if (culling.reach && !(box_distance(L, c.lo, c.hi) <= reach)) {
         ++sv.stats.volumes_out_of_reach;
         continue;
       }
-      if (volume_outside_frustum(M, L, c.lo, c.hi, reach)) {
+      if (culling.view && volume_outside_frustum(M, L, c.lo, c.hi, reach)) {
         ++sv.stats.volumes_outside_view;
         continue;
       }
@@ -229,6 +229,20 @@ ShadowVolumes build_shadow_volumes(std::span<const Mesh> casters,
     sv.light_of_batch.push_back(li);
   }
   return sv;
+}
+
+std::uint16_t needed_shadow_lights(const DrawList& list) {
+  std::uint16_t need = 0;
+  const int n = std::min<int>(int(list.lights.size()), kMaxShadowLights);
+  for (const DrawBatch& b : list.batches) {
+    if (b.chart >= 0) {
+      need |= (*list.charts)[b.chart].any_visible;
+    } else {
+      for (int l = 0; l < n; ++l)
+        if (b.light_factor[l] > 0.0f) need |= std::uint16_t(1u << l);
+    }
+  }
+  return std::uint16_t(need & ((1u << n) - 1u));
 }
 
 glm::dvec3 back_project(const Camera& cam, int x, int y, double z) {

@@ -14,7 +14,9 @@
 // one restarts from frame 0. Results do not depend on the order of requests or on threads.
 #pragma once
 
+#include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "synmov/lib.h"
@@ -32,7 +34,17 @@ struct FrameContent {
 
 struct WorldOptions {
   bool people = true;  ///< pose people; false: every frame is the static world only
-  int threads = 1;     ///< crowd workers, >= 1; results do not depend on it
+  int threads = 1;     ///< crowd and bake workers, >= 1; results do not depend on it
+  /// Skip what a camera cannot see: rooms behind walls (cells and portals), shadow volumes of
+  /// lights that reach nothing drawn, casters beyond a light's radius. Every skip is exact: a
+  /// culled frame equals the unculled one on every pixel of every channel (golden check).
+  bool cull = true;
+  /// Lightmap texel side, metres (docs/lighting.md). 0: no bake (every light reaches every
+  /// surface, static objects cast no shadows; also what a build without Embree does).
+  double texel_size = 0.25;
+  /// Where baked lightmaps are kept between runs: "" none; "default" = $SYNMOV_CACHE_DIR, else
+  /// $XDG_CACHE_HOME/synmov, else $HOME/.cache/synmov.
+  std::string bake_cache = "default";
 };
 
 /// A scene made ready to render frame by frame. Not copyable or movable: draw lists it makes
@@ -50,6 +62,11 @@ class World {
   const StaticGeometry& statics() const { return statics_; }
   /// False when the scene has visitor groups that this build cannot simulate (no crowd/).
   bool visitor_groups_simulated() const;
+  /// True when the static light is baked (texel_size > 0 and a build with Embree).
+  bool light_baked() const { return !statics_.charts.empty(); }
+  /// Per room (FloorPlan::rooms), 1 when `camera` may see into it (cells and portals; all 1
+  /// when culling is off).
+  std::vector<std::uint8_t> visible_rooms(const Camera& camera) const;
 
   /// The people at frame `frame` (>= 0; see the cost note above).
   FrameContent people_at(int frame);
@@ -71,9 +88,13 @@ class World {
 
  private:
   struct People;
+  struct Light;
   Scene scene_;
   WorldOptions options_;
+  PlanLayout layout_;
   StaticGeometry statics_;
+  std::vector<std::vector<int>> mesh_rooms_;  ///< per static mesh (static_mesh_rooms)
+  std::unique_ptr<Light> light_;              ///< lights people (null without a bake)
   std::unique_ptr<People> people_;
 };
 

@@ -4,6 +4,7 @@
 
 #include "synmov/base.h"
 #include "synmov/scene/camera.h"
+#include "synmov/scene/cells.h"
 #include "synmov/scene/loader.h"
 #include "synmov/scene/model.h"
 #include "synmov/scene/plan_layout.h"

@@ -16,10 +16,11 @@ namespace synmov {
 /// Lights beyond this many (in DrawList::lights order) cast no shadows: the shadow channel is a
 /// 16-bit mask.
 inline constexpr int kMaxShadowLights = kMaxBakedLights;
-/// A light reaches a caster when its largest intensity component, attenuated at the distance
-/// from the light to the caster's bounding box, is at least this irradiance (linear units;
-/// about a tenth of the smallest sRGB step above black for albedo 1).
-inline constexpr float kShadowReachIrradiance = 1.0f / 32768.0f;
+/// A light reaches a caster when the caster's bounding box comes within the light's radius
+/// (PointLight::radius; beyond it the windowed light is exactly 0, docs/shading.md), widened by
+/// these slacks for the float evaluation of the window: radius * (1 + relative) + absolute.
+inline constexpr double kReachRelativeSlack = 1.0e-4;  ///< 1 (a ratio)
+inline constexpr double kReachSlack = 1.0e-3;          ///< metres
 
 /// A caster prepared for shadow volumes and ray casts: vertices welded by exact position.
 struct ShadowCaster {
@@ -41,8 +42,19 @@ struct ShadowStats {
   int casters = 0;                    ///< casters prepared
   int volumes_drawn = 0;              ///< (light, caster) volumes emitted
   int volumes_out_of_reach = 0;       ///< skipped: caster beyond the light's reach
+  int volumes_not_needed = 0;         ///< skipped: the light reaches nothing drawn
   int volumes_outside_view = 0;       ///< skipped: the volume (within reach) misses the frustum
   std::int64_t volume_triangles = 0;  ///< triangles emitted (caps and sides)
+};
+
+/// What build_shadow_volumes may skip. All on by default; all off builds every volume of every
+/// light and caster, which gives the same frame (the golden culling check compares the two).
+struct ShadowCulling {
+  bool reach = true;  ///< casters beyond the light's radius (kReachRelativeSlack)
+  bool view = true;   ///< volumes that miss the view frustum within the light's radius
+  /// Lights (bit l) whose volumes are built; a light that reaches nothing drawn can be left out
+  /// (needed_shadow_lights).
+  std::uint16_t lights = 0xffffu;
 };
 
 /// The shadow volumes of one frame. `volumes` holds clip-space triangles only (world, normal
@@ -63,11 +75,18 @@ struct ShadowVolumes {
 
 /// Builds the shadow volumes of `casters` (every mesh given casts shadows; typically the
 /// dynamic meshes, including those outside the view) from the first kMaxShadowLights `lights`
-/// seen by `camera`. Throws Error naming the mesh when a caster is not a closed, consistently
+/// seen by `camera`, skipping what `culling` allows (every skip is exact: the skipped volumes
+/// could only cover pixels where their light contributes nothing). Throws Error naming the mesh when a caster is not a closed, consistently
 /// oriented 2-manifold after welding equal positions (every edge in exactly two triangles,
 /// traversed in opposite directions), or has a non-finite vertex.
 ShadowVolumes build_shadow_volumes(std::span<const Mesh> casters,
-                                   std::span<const ShadingLight> lights, const Camera& camera);
+                                   std::span<const ShadingLight> lights, const Camera& camera,
+                                   const ShadowCulling& culling = {});
+
+/// The lights (bit l, l < kMaxShadowLights) whose light can reach something `list` draws: a
+/// batch with a chart whose any_visible has bit l, or a batch without a chart whose
+/// light_factor[l] is > 0. Only their shadows can change a pixel (docs/lighting.md, culling).
+std::uint16_t needed_shadow_lights(const DrawList& list);
 
 /// World point of pixel (x, y) (row 0 top) at metric depth `z` (metres along the optical axis).
 glm::dvec3 back_project(const Camera& camera, int x, int y, double z);
