@@ -72,7 +72,10 @@ namespace synmov::gl {
   X(PFNGLUNIFORM1IPROC, Uniform1i, glUniform1i)                                           \
   X(PFNGLUNIFORM1UIPROC, Uniform1ui, glUniform1ui)                                        \
   X(PFNGLUNIFORM2UIPROC, Uniform2ui, glUniform2ui)                                        \
+  X(PFNGLUNIFORM2IPROC, Uniform2i, glUniform2i)                                           \
   X(PFNGLUNIFORM3FPROC, Uniform3f, glUniform3f)                                           \
+  X(PFNGLUNIFORM1FVPROC, Uniform1fv, glUniform1fv)                                        \
+  X(PFNGLTEXBUFFERPROC, TexBuffer, glTexBuffer)                                           \
   X(decltype(&::glGenTextures), GenTextures, glGenTextures)                               \
   X(decltype(&::glDeleteTextures), DeleteTextures, glDeleteTextures)                      \
   X(decltype(&::glBindTexture), BindTexture, glBindTexture)                               \

@@ -4,6 +4,7 @@
 // all ours. docs/gl-backend.md describes the state and the read-back formats.
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -128,6 +129,10 @@ class GlRenderer final : public Renderer {
     const bool want_shadow_channels = (requested & (kChannelShadow | kChannelLabels)) != 0;
     const bool shadow_work = list.shadows != nullptr && !list.shadows->volumes.batches.empty() &&
                              (requested & (kChannelRgb | kChannelShadow | kChannelLabels)) != 0;
+    // The shadow channels are made of the shading's by-products (lost, darkened), so they need
+    // the shading program even without RGB; with no shadow volumes those are 0 everywhere and
+    // the shading is skipped unless RGB is asked for.
+    const bool shade = (requested & kChannelRgb) != 0 || (want_shadow_channels && shadow_work);
     ChannelMask ch = requested;
     // Shadow ids and the shadow label's light share need the surface point (metric depth).
     if (requested & (kChannelShadow | kChannelLabels)) ch |= kChannelDepth;
@@ -141,18 +146,33 @@ class GlRenderer final : public Renderer {
     ensure_framebuffer(list.width, list.height);
     upload(list);
     if (shadow_work) upload_volumes(*list.shadows);
-    if (ch & kChannelRgb) upload_textures(list);
-    Image<std::uint16_t> mask_gl;  // GL row order (bottom up)
-    draw(list, (ch & kChannelRgb) != 0, shadow_work ? list.shadows : nullptr, mask_gl);
+    if (shade) {
+      upload_textures(list);
+      upload_charts(list);
+    }
+    Image<std::uint16_t> mask_gl;     // stencil shadow mask, GL row order (bottom up)
+    Image<std::uint32_t> shading_gl;  // lost | darkened << 16, GL row order
+    draw(list, shade, shadow_work ? list.shadows : nullptr, mask_gl, shading_gl);
     FrameBuffers out = read_back(list.width, list.height, ch);
     check_error("render");
     if (want_shadow_channels) {
-      Image<std::uint16_t> mask(list.width, list.height, 1, 0);
-      if (!mask_gl.empty())
-        for (int y = 0; y < list.height; ++y)
-          std::memcpy(&mask.at(0, list.height - 1 - y), &mask_gl.at(0, y),
-                      sizeof(std::uint16_t) * std::size_t(list.width));
-      finish_shadow_channels(list, options, out.depth, out.instance, mask, out);
+      const int W = list.width, H = list.height;
+      ShadowShading shading{Image<std::uint16_t>(W, H, 1, 0), Image<std::uint8_t>(W, H, 1, 0)};
+      if (!shading_gl.empty())
+        for (int y = 0; y < H; ++y)
+          for (int x = 0; x < W; ++x) {
+            const std::uint32_t v = shading_gl.at(x, H - 1 - y);
+            shading.lost.at(x, y) = std::uint16_t(v & 0xffffu);
+            shading.darkened.at(x, y) = std::uint8_t((v >> 16) & 1u);
+          }
+      if (requested & kChannelShadow) {
+        out.shadow_stencil = Image<std::uint16_t>(W, H, 1, 0);
+        if (!mask_gl.empty())
+          for (int y = 0; y < H; ++y)
+            std::memcpy(&out.shadow_stencil.at(0, H - 1 - y), &mask_gl.at(0, y),
+                        sizeof(std::uint16_t) * std::size_t(W));
+      }
+      finish_shadow_channels(list, options, out.depth, out.instance, shading, out);
     }
     if (!(requested & kChannelDepth)) {
       out.depth = {};
@@ -202,6 +222,7 @@ class GlRenderer final : public Renderer {
   struct Program {
     GLuint id = 0;
     GLint light_count = -1, ambient = -1, albedo = -1, has_texture = -1, ids = -1, shadowed = -1;
+    GLint chart = -1, chart_size = -1, light_factor = -1, indirect = -1, light_mask = -1;
   };
 
   Program link(bool shade) {
@@ -209,6 +230,11 @@ class GlRenderer final : public Renderer {
         std::string("#version 450 core\n#define SYNMOV_SHADE ") + (shade ? "1" : "0") +
         "\n#define SYNMOV_MAX_LIGHTS " + std::to_string(gl::kMaxLights) +
         "\n#define SYNMOV_MAX_SHADOW_LIGHTS " + std::to_string(kMaxShadowLights) + "u" +
+        "\n#define SYNMOV_MAX_BAKED_LIGHTS " + std::to_string(kMaxBakedLights) +
+        "\n#define SYNMOV_MAX_BAKED_LIGHTS_U " + std::to_string(kMaxBakedLights) + "u" +
+        // By bit pattern, so that no decimal-to-float conversion in the GLSL compiler is involved.
+        "\n#define SYNMOV_SHADOW_KEEP uintBitsToFloat(" +
+        std::to_string(std::bit_cast<std::uint32_t>(kShadowKeepShare)) + "u)" +
         "\n#define SYNMOV_SRGB_BUCKETS " + std::to_string(gl::kSrgbBuckets) +
         "\n#define SYNMOV_SRGB_ZERO_BELOW (1.0 / 8192.0)\n" + gl::kFragmentShader;
     const GLuint vs = compile(GL_VERTEX_SHADER, gl::kVertexShader);
@@ -236,8 +262,15 @@ class GlRenderer final : public Renderer {
     if (shade) {
       api_.Uniform1i(api_.GetUniformLocation(p.id, "u_texture"), gl::kTextureUnit);
       api_.Uniform1i(api_.GetUniformLocation(p.id, "u_shadow_mask"), gl::kShadowMaskUnit);
+      api_.Uniform1i(api_.GetUniformLocation(p.id, "u_chart_visible"), gl::kChartVisibleUnit);
+      api_.Uniform1i(api_.GetUniformLocation(p.id, "u_chart_indirect"), gl::kChartIndirectUnit);
       p.shadowed = api_.GetUniformLocation(p.id, "u_shadowed");
       api_.Uniform1i(p.shadowed, 0);
+      p.chart = api_.GetUniformLocation(p.id, "u_chart");
+      p.chart_size = api_.GetUniformLocation(p.id, "u_chart_size");
+      p.light_factor = api_.GetUniformLocation(p.id, "u_light_factor");
+      p.indirect = api_.GetUniformLocation(p.id, "u_indirect");
+      p.light_mask = api_.GetUniformLocation(p.id, "u_light_mask");
     }
     return p;
   }
@@ -269,6 +302,8 @@ class GlRenderer final : public Renderer {
     mask_program_ = link_simple(gl::kMaskFragmentShader);
     mask_bit_ = api_.GetUniformLocation(mask_program_, "u_bit");
     api_.GenTextures(1, &mask_texture_);
+    api_.GenBuffers(2, chart_buffers_);
+    api_.GenTextures(2, chart_textures_);
 
     // Vertex array of the shadow volumes (and the full-screen pair appended to them).
     api_.GenVertexArrays(1, &volume_vao_);
@@ -298,6 +333,7 @@ class GlRenderer final : public Renderer {
     attrib(gl::kAttribWorld, 3, offsetof(DrawVertex, world));
     attrib(gl::kAttribNormal, 3, offsetof(DrawVertex, normal));
     attrib(gl::kAttribUv, 2, offsetof(DrawVertex, uv));
+    attrib(gl::kAttribLightmap, 2, offsetof(DrawVertex, lightmap));
 
     const std::vector<float> thresholds(srgb8_thresholds().begin(), srgb8_thresholds().end());
     std::vector<float> tables = thresholds;
@@ -335,6 +371,7 @@ class GlRenderer final : public Renderer {
     GLint dims[2] = {0, 0};
     api_.GetIntegerv(GL_MAX_VIEWPORT_DIMS, dims);
     max_size_ = std::min({max_size_, dims[0], dims[1]});
+    api_.GetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &max_texture_buffer_);
     check_error("context setup");
   }
 
@@ -353,16 +390,19 @@ class GlRenderer final : public Renderer {
     if (fbo_ != 0 && w == fb_width_ && h == fb_height_) return;
     if (fbo_ != 0) {
       api_.DeleteFramebuffers(1, &fbo_);
-      api_.DeleteRenderbuffers(5, rbo_);
+      api_.DeleteRenderbuffers(kRenderbuffers, rbo_);
     }
     api_.GenFramebuffers(1, &fbo_);
     api_.BindFramebuffer(GL_FRAMEBUFFER, fbo_);
-    api_.GenRenderbuffers(5, rbo_);
+    api_.GenRenderbuffers(kRenderbuffers, rbo_);
     // Attachment 3: the shadow light mask (bit l: light l blocked), written by logic op OR.
-    const GLenum formats[5] = {GL_RGBA8, GL_R32F, GL_RG16UI, GL_DEPTH24_STENCIL8, GL_R16UI};
-    const GLenum points[5] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2,
-                              GL_DEPTH_STENCIL_ATTACHMENT, GL_COLOR_ATTACHMENT3};
-    for (int i = 0; i < 5; ++i) {
+    // Attachment 4: the shading's shadow by-products, lost | darkened << 16 (docs/shading.md).
+    const GLenum formats[kRenderbuffers] = {GL_RGBA8, GL_R32F, GL_RG16UI, GL_DEPTH24_STENCIL8,
+                                            GL_R16UI, GL_R32UI};
+    const GLenum points[kRenderbuffers] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1,
+                                           GL_COLOR_ATTACHMENT2, GL_DEPTH_STENCIL_ATTACHMENT,
+                                           GL_COLOR_ATTACHMENT3, GL_COLOR_ATTACHMENT4};
+    for (int i = 0; i < kRenderbuffers; ++i) {
       api_.BindRenderbuffer(GL_RENDERBUFFER, rbo_[i]);
       api_.RenderbufferStorage(GL_RENDERBUFFER, formats[i], w, h);
       api_.FramebufferRenderbuffer(GL_FRAMEBUFFER, points[i], GL_RENDERBUFFER, rbo_[i]);
@@ -390,13 +430,17 @@ class GlRenderer final : public Renderer {
     // The whole block is always uploaded (a binding smaller than the block is undefined).
     std::vector<float> lights(std::size_t(gl::kMaxLights) * 12, 0.0f);
     std::size_t at = 0;
-    for (const ShadingLight& l : list.lights)
+    for (const ShadingLight& l : list.lights) {
+      // .w of the position: the range window's 1 / radius^2 (0 = no window).
+      const float w[3] = {l.inv_radius2, 0.0f, 0.0f};
+      int k = 0;
       for (const glm::vec3& v : {l.position, l.intensity, l.attenuation}) {
         lights[at++] = v.x;
         lights[at++] = v.y;
         lights[at++] = v.z;
-        lights[at++] = 0.0f;
+        lights[at++] = w[k++];
       }
+    }
     api_.BindBuffer(GL_UNIFORM_BUFFER, lights_);
     api_.BufferData(GL_UNIFORM_BUFFER, GLsizeiptr(lights.size() * sizeof(float)), lights.data(),
                     GL_STREAM_DRAW);
@@ -516,6 +560,74 @@ class GlRenderer final : public Renderer {
     check_error("texture upload");
   }
 
+  // The lightmap charts the batches use, concatenated into two texture buffers (visibility
+  // R16UI, indirect RGB32F) read with texelFetch only: no sampler filtering, the shader does the
+  // bilinear weights itself (docs/shading.md). Buffers rather than a 2D atlas: no packing, and
+  // no limit of 16384 texels per row. Also records each chart's first texel and the lights
+  // that reach it (OR of its visibility bits, computed here rather than trusting any_visible,
+  // since skipping a light must be exact).
+  void upload_charts(const DrawList& list) {
+    const std::size_t n = list.charts ? list.charts->size() : 0;
+    chart_first_.assign(n, -1);
+    chart_lights_.assign(n, 0);
+    std::vector<std::uint16_t> visible;
+    std::vector<glm::vec3> indirect;
+    for (const DrawBatch& b : list.batches) {
+      if (b.chart < 0 || b.index_count == 0 || chart_first_[b.chart] >= 0) continue;
+      const LightmapChart& c = (*list.charts)[b.chart];
+      const std::size_t at = visible.size();
+      if (at + c.visible.size() > std::size_t(max_texture_buffer_))
+        throw Error("gl backend: the lightmap charts of this draw list hold more than " +
+                    std::to_string(max_texture_buffer_) +
+                    " texels (GL_MAX_TEXTURE_BUFFER_SIZE of this OpenGL)");
+      chart_first_[b.chart] = int(at);
+      std::uint16_t any = 0;
+      for (std::uint16_t v : c.visible) any |= v;
+      chart_lights_[b.chart] = any;
+      visible.insert(visible.end(), c.visible.begin(), c.visible.end());
+      indirect.insert(indirect.end(), c.indirect.begin(), c.indirect.end());
+    }
+    if (visible.empty()) {  // keep the buffers non-empty: the textures stay complete
+      visible.push_back(0);
+      indirect.push_back(glm::vec3(0.0f));
+    }
+    static_assert(sizeof(glm::vec3) == 3 * sizeof(float), "RGB32F texels are tight vec3s");
+    const GLenum formats[2] = {GL_R16UI, GL_RGB32F};
+    const int units[2] = {gl::kChartVisibleUnit, gl::kChartIndirectUnit};
+    const void* data[2] = {visible.data(), indirect.data()};
+    const std::size_t bytes[2] = {visible.size() * sizeof(std::uint16_t),
+                                  indirect.size() * sizeof(glm::vec3)};
+    for (int i = 0; i < 2; ++i) {
+      api_.BindBuffer(GL_TEXTURE_BUFFER, chart_buffers_[i]);
+      api_.BufferData(GL_TEXTURE_BUFFER, GLsizeiptr(bytes[i]), data[i], GL_STREAM_DRAW);
+      api_.ActiveTexture(GL_TEXTURE0 + units[i]);
+      api_.BindTexture(GL_TEXTURE_BUFFER, chart_textures_[i]);
+      api_.TexBuffer(GL_TEXTURE_BUFFER, formats[i], chart_buffers_[i]);
+    }
+    api_.BindBuffer(GL_TEXTURE_BUFFER, 0);
+    api_.ActiveTexture(GL_TEXTURE0 + gl::kTextureUnit);
+    check_error("lightmap chart upload");
+  }
+
+  // Per-batch uniforms of the baked light: chart position and size, or factors and indirect
+  // light, and the lights (< 16) that can reach the batch at all.
+  void set_baked_light(const Program& prog, const DrawBatch& b) {
+    std::uint32_t reach = 0;
+    if (b.chart >= 0) {
+      const LightmapChart& c = (*list_charts_)[b.chart];
+      api_.Uniform1i(prog.chart, chart_first_[b.chart]);
+      api_.Uniform2i(prog.chart_size, c.width, c.height);
+      reach = chart_lights_[b.chart];
+    } else {
+      api_.Uniform1i(prog.chart, -1);
+      api_.Uniform1fv(prog.light_factor, kMaxBakedLights, b.light_factor.data());
+      api_.Uniform3f(prog.indirect, b.indirect.x, b.indirect.y, b.indirect.z);
+      for (int l = 0; l < kMaxBakedLights; ++l)
+        if (b.light_factor[l] != 0.0f) reach |= 1u << l;
+    }
+    api_.Uniform1ui(prog.light_mask, reach);
+  }
+
   // One pass over the batches in list order with `prog`.
   void draw_batches(const DrawList& list, const Program& prog, bool shade) {
     api_.UseProgram(prog.id);
@@ -526,6 +638,7 @@ class GlRenderer final : public Renderer {
         api_.Uniform3f(prog.albedo, m.albedo.x, m.albedo.y, m.albedo.z);
         api_.Uniform1i(prog.has_texture, m.texture >= 0 ? 1 : 0);
         if (m.texture >= 0) api_.BindTexture(GL_TEXTURE_2D, texture_names_[m.texture]);
+        set_baked_light(prog, b);
       }
       api_.Uniform2ui(prog.ids, b.instance_id, b.object_id);
       api_.DrawElements(GL_TRIANGLES, GLsizei(b.index_count), GL_UNSIGNED_INT,
@@ -534,7 +647,8 @@ class GlRenderer final : public Renderer {
   }
 
   void draw(const DrawList& list, bool shade, const ShadowVolumes* shadows,
-            Image<std::uint16_t>& mask_gl) {
+            Image<std::uint16_t>& mask_gl, Image<std::uint32_t>& shading_gl) {
+    list_charts_ = list.charts;
     api_.BindFramebuffer(GL_FRAMEBUFFER, fbo_);
     api_.BindVertexArray(vao_);
     // Clear values: colour black, metric depth +inf (empty), ids 0, window depth 1.0
@@ -600,12 +714,28 @@ class GlRenderer final : public Renderer {
       api_.Uniform1i(shade_.shadowed, 1);
     }
     api_.ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    if (shadows != nullptr) {
+      // The shading also writes its shadow by-products (lost, darkened) into attachment 4.
+      const GLenum with_shading[5] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1,
+                                      GL_COLOR_ATTACHMENT2, GL_NONE, GL_COLOR_ATTACHMENT4};
+      const GLuint zero_u[4] = {0, 0, 0, 0};
+      api_.DrawBuffers(5, with_shading);
+      api_.ClearBufferuiv(GL_COLOR, 4, zero_u);
+    }
     api_.DepthMask(GL_FALSE);
     api_.DepthFunc(GL_EQUAL);
     api_.StencilFunc(GL_EQUAL, 1, 0xff);
     api_.StencilOp(GL_KEEP, GL_KEEP, GL_INCR);
     draw_batches(list, shade_, true);
-    if (shadows != nullptr) api_.Uniform1i(shade_.shadowed, 0);
+    if (shadows != nullptr) {
+      api_.Uniform1i(shade_.shadowed, 0);
+      api_.ReadBuffer(GL_COLOR_ATTACHMENT4);
+      shading_gl = Image<std::uint32_t>(fb_width_, fb_height_, 1, 0);
+      api_.ReadPixels(0, 0, fb_width_, fb_height_, GL_RED_INTEGER, GL_UNSIGNED_INT,
+                      shading_gl.pixels.data());
+      const GLenum three[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
+      api_.DrawBuffers(3, three);
+    }
     api_.DepthMask(GL_TRUE);
     api_.DepthFunc(GL_LESS);
     api_.Disable(GL_STENCIL_TEST);
@@ -661,7 +791,13 @@ class GlRenderer final : public Renderer {
   Program shade_, ids_only_;
   GLuint vao_ = 0, vbo_ = 0, ibo_ = 0, tables_ = 0, lights_ = 0;
   std::vector<GLuint> texture_names_;  // one texture object per DrawList texture index
-  GLuint fbo_ = 0, rbo_[5] = {};
+  static constexpr int kRenderbuffers = 6;
+  GLuint fbo_ = 0, rbo_[kRenderbuffers] = {};
+  GLint max_texture_buffer_ = 0;
+  GLuint chart_buffers_[2] = {}, chart_textures_[2] = {};  // visibility, indirect
+  std::vector<int> chart_first_;             // per chart: first texel in the buffers, -1 unused
+  std::vector<std::uint16_t> chart_lights_;  // per chart: OR of its visibility bits
+  const std::vector<LightmapChart>* list_charts_ = nullptr;  // charts of the list being drawn
   GLuint volume_program_ = 0, mask_program_ = 0, mask_texture_ = 0;
   GLint mask_bit_ = -1;
   GLuint volume_vao_ = 0, volume_vbo_ = 0, volume_ibo_ = 0;

@@ -7,14 +7,17 @@ layout(location = 0) in vec4 a_clip;
 layout(location = 1) in vec3 a_world;
 layout(location = 2) in vec3 a_normal;
 layout(location = 3) in vec2 a_uv;
+layout(location = 4) in vec2 a_lightmap;
 out vec3 v_world;
 out vec3 v_normal;
 out vec2 v_uv;
+out vec2 v_lightmap;
 void main() {
   gl_Position = a_clip;
   v_world = a_world;
   v_normal = a_normal;
   v_uv = a_uv;
+  v_lightmap = a_lightmap;
 }
 )glsl";
 
@@ -30,6 +33,7 @@ const char* const kFragmentShader = R"glsl(
 in vec3 v_world;
 in vec3 v_normal;
 in vec2 v_uv;
+in vec2 v_lightmap;  // chart coordinates, texels (DrawVertex::lightmap)
 layout(location = 0) out vec4 o_rgb;
 layout(location = 1) out float o_depth;
 layout(location = 2) out uvec2 o_ids;
@@ -46,7 +50,8 @@ layout(std140, binding = 0) uniform Tables {
   vec4 dec4[64];
   uvec4 bucket4[SYNMOV_SRGB_BUCKETS / 16];
 };
-// Per light: position.xyz, intensity.rgb, attenuation (constant, linear, quadratic); .w unused.
+// Per light: position.xyz and inv_radius2 (.w), intensity.rgb, attenuation (constant, linear,
+// quadratic); the other .w unused.
 layout(std140, binding = 1) uniform Lights {
   vec4 light_data[3 * SYNMOV_MAX_LIGHTS];
 };
@@ -60,6 +65,21 @@ uniform vec3 u_ambient;
 uniform vec3 u_albedo;
 uniform int u_has_texture;
 uniform usampler2D u_texture;  // RGB8UI: raw sRGB bytes, decoded through dec
+// Shading by-products (docs/shading.md): lost (bits 0-15) | darkened << 16, where the shadow
+// mask is non-zero, else 0. The draw buffer is enabled only when the frame has shadows.
+layout(location = 4) out uint o_shadow;
+
+// Baked light of the batch (docs/shading.md "Colour"). u_chart >= 0: the chart's first texel in
+// the chart buffers (texel (i, j) at u_chart + j * W + i, (W, H) = u_chart_size); -1: the batch
+// uses u_light_factor and u_indirect. Bit l of u_light_mask clear: light l (< 16) has V = 0 on
+// the whole batch and is skipped (adding its zero term would leave the sums unchanged).
+uniform int u_chart;
+uniform ivec2 u_chart_size;
+uniform float u_light_factor[SYNMOV_MAX_BAKED_LIGHTS];
+uniform vec3 u_indirect;
+uniform uint u_light_mask;
+uniform usamplerBuffer u_chart_visible;  // R16UI: LightmapChart::visible
+uniform samplerBuffer u_chart_indirect;  // RGB32F: LightmapChart::indirect
 
 float enc(uint k) { return enc4[k >> 2u][k & 3u]; }
 float dec(uint i) { return dec4[i >> 2u][i & 3u]; }
@@ -87,19 +107,30 @@ float dot3(vec3 a, vec3 b) {
   return xyz;
 }
 
-// Irradiance factor of light l at p with unit normal n (separable per light: a shadow pass can
-// subtract one light's term).
-vec3 light_contribution(uint l, vec3 p, vec3 n) {
-  precise vec3 lpos = light_data[3u * l].xyz;
+// Irradiance of light l at p with unit normal n and baked visibility V, in the operation order
+// of docs/shading.md (a separate step per light: masked lights go to `full` only).
+vec3 light_contribution(uint l, vec3 p, vec3 n, float V) {
+  precise vec4 lpos = light_data[3u * l];  // .w = inv_radius2
   precise vec3 intensity = light_data[3u * l + 1u].xyz;
   precise vec3 att = light_data[3u * l + 2u].xyz;
-  precise vec3 to_light = lpos - p;
+  precise vec3 to_light = lpos.xyz - p;
   precise float d = sqrt(dot3(to_light, to_light));
   precise vec3 L = to_light / d;
   precise float cosine = max(0.0, dot3(n, L));
-  precise float denom = att.x + att.y * d + att.z * (d * d);
-  precise vec3 contribution = intensity * (cosine / denom);
+  precise float denom = (att.x + att.y * d) + att.z * (d * d);
+  precise float r2 = (d * d) * lpos.w;
+  precise float f = max(0.0, 1.0 - r2 * r2);
+  precise float k = ((cosine / denom) * (f * f)) * V;
+  precise vec3 contribution = intensity * k;
   return contribution;
+}
+
+// x limited to [0, 1] by explicit comparisons (a NaN becomes 0), as docs/shading.md writes it;
+// GLSL's clamp() leaves NaN handling to the implementation.
+vec3 clamp01(vec3 x) {
+  precise vec3 lo = vec3(x.r > 0.0 ? x.r : 0.0, x.g > 0.0 ? x.g : 0.0, x.b > 0.0 ? x.b : 0.0);
+  precise vec3 hi = vec3(lo.r < 1.0 ? lo.r : 1.0, lo.g < 1.0 ? lo.g : 1.0, lo.b < 1.0 ? lo.b : 1.0);
+  return hi;
 }
 #endif
 
@@ -107,13 +138,71 @@ void main() {
 #if SYNMOV_SHADE
   precise vec3 n = v_normal / sqrt(dot3(v_normal, v_normal));
   if (!gl_FrontFacing) n = -n;
-  precise vec3 irradiance = u_ambient;
+
+  // Baked light: bilinear weights and the four texels' visibility bits (chart batches), or
+  // the batch's indirect light and factors (chart -1).
+  uint b00 = 0u, b10 = 0u, b01 = 0u, b11 = 0u;
+  precise float w00 = 0.0, w10 = 0.0, w01 = 0.0, w11 = 0.0;
+  precise vec3 E = u_indirect;
+  if (u_chart >= 0) {
+    int W = u_chart_size.x, H = u_chart_size.y;
+    float wmax = float(W - 1), hmax = float(H - 1);
+    precise float s = v_lightmap.x - 0.5;
+    precise float t = v_lightmap.y - 0.5;
+    s = (s > 0.0) ? s : 0.0;
+    s = (s < wmax) ? s : wmax;
+    t = (t > 0.0) ? t : 0.0;
+    t = (t < hmax) ? t : hmax;
+    precise float fi = floor(s);
+    precise float fj = floor(t);
+    int i0 = int(fi), j0 = int(fj);
+    precise float fs = s - fi;
+    precise float ft = t - fj;
+    int i1 = min(i0 + 1, W - 1), j1 = min(j0 + 1, H - 1);
+    w00 = (1.0 - fs) * (1.0 - ft);
+    w10 = fs * (1.0 - ft);
+    w01 = (1.0 - fs) * ft;
+    w11 = fs * ft;
+    int r0 = u_chart + j0 * W, r1 = u_chart + j1 * W;
+    b00 = texelFetch(u_chart_visible, r0 + i0).r;
+    b10 = texelFetch(u_chart_visible, r0 + i1).r;
+    b01 = texelFetch(u_chart_visible, r1 + i0).r;
+    b11 = texelFetch(u_chart_visible, r1 + i1).r;
+    precise vec3 I00 = texelFetch(u_chart_indirect, r0 + i0).rgb;
+    precise vec3 I10 = texelFetch(u_chart_indirect, r0 + i1).rgb;
+    precise vec3 I01 = texelFetch(u_chart_indirect, r1 + i0).rgb;
+    precise vec3 I11 = texelFetch(u_chart_indirect, r1 + i1).rgb;
+    E = ((I00 * w00 + I10 * w10) + I01 * w01) + I11 * w11;
+  }
+
+  precise vec3 full = u_ambient + E;  // the pixel with nobody's shadow
+  precise vec3 irr = full;            // the pixel as rendered
+  uint lost = 0u;
   uint shadowed = 0u;
   if (u_shadowed != 0) shadowed = texelFetch(u_shadow_mask, ivec2(gl_FragCoord.xy), 0).r;
   for (uint l = 0u; l < u_light_count; ++l) {
-    // A light whose shadow covers the pixel contributes nothing (subtractive shadows).
-    if (l < SYNMOV_MAX_SHADOW_LIGHTS && ((shadowed >> l) & 1u) != 0u) continue;
-    irradiance += light_contribution(l, v_world, n);
+    precise float V = 1.0;  // lights l >= 16 have no baked visibility
+    if (l < SYNMOV_MAX_BAKED_LIGHTS_U) {
+      if (((u_light_mask >> l) & 1u) == 0u) continue;  // V = 0 on the whole batch
+      if (u_chart >= 0) {
+        precise float v00 = float((b00 >> l) & 1u) * w00;
+        precise float v10 = float((b10 >> l) & 1u) * w10;
+        precise float v01 = float((b01 >> l) & 1u) * w01;
+        precise float v11 = float((b11 >> l) & 1u) * w11;
+        V = ((v00 + v10) + v01) + v11;
+      } else {
+        V = u_light_factor[l];
+      }
+    }
+    precise vec3 c_l = light_contribution(l, v_world, n, V);
+    full += c_l;
+    // A light whose shadow covers the pixel is left out of the rendered colour (subtractive
+    // shadows) and recorded as lost where it would have lit the pixel.
+    if (l < SYNMOV_MAX_SHADOW_LIGHTS && ((shadowed >> l) & 1u) != 0u) {
+      if (c_l.r > 0.0 || c_l.g > 0.0 || c_l.b > 0.0) lost |= 1u << l;
+    } else {
+      irr += c_l;
+    }
   }
   precise vec3 albedo = u_albedo;
   if (u_has_texture != 0) {
@@ -124,9 +213,18 @@ void main() {
     uvec3 t = texelFetch(u_texture, ij, 0).rgb;
     albedo = albedo * vec3(dec(t.r), dec(t.g), dec(t.b));
   }
-  precise vec3 c = clamp(albedo * irradiance, 0.0, 1.0);
+  precise vec3 c = clamp01(albedo * irr);
   o_rgb = vec4(float(encode_srgb8(c.r)), float(encode_srgb8(c.g)), float(encode_srgb8(c.b)),
                255.0) / 255.0;
+  o_shadow = 0u;
+  if (shadowed != 0u) {
+    precise vec3 cf = clamp01(albedo * full);
+    precise float Sf = (cf.r + cf.g) + cf.b;
+    precise float Sc = (c.r + c.g) + c.b;
+    precise float keep = SYNMOV_SHADOW_KEEP * Sf;
+    bool darkened = lost != 0u && Sf > 0.0 && Sc <= keep;
+    o_shadow = lost | (darkened ? 0x10000u : 0u);
+  }
 #else
   o_rgb = vec4(0.0);
 #endif

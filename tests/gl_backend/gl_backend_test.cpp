@@ -260,6 +260,241 @@ TEST_SUITE("gl_backend") {
     CHECK(fb.rgb.at(0, 0, 0) < fb.rgb.at(4, 4, 0));
   }
 
+  TEST_CASE("a chart with every visibility bit clear renders exactly ambient on its batch") {
+    // Two side-by-side rectangles under one light: the left one has a chart whose texels are
+    // all unlit (any light bit clear), the right one no chart. The left must be albedo *
+    // ambient exactly (indirect 0), the right lit.
+    const synmov::Camera cam = camera(16, 8);
+    DrawList list = empty_list(16, 8);
+    list.materials[0] = {glm::vec3(0.5f, 0.4f, 0.3f), -1};
+    list.ambient = glm::vec3(0.2f);
+    list.lights.push_back({glm::vec3(0, 0, 1), glm::vec3(2.0f), glm::vec3(1.0f, 0.0f, 0.1f)});
+    std::vector<synmov::LightmapChart> charts(1);
+    charts[0].width = 4;
+    charts[0].height = 3;
+    charts[0].visible.assign(12, 0);
+    charts[0].indirect.assign(12, glm::vec3(0.0f));
+    list.charts = &charts;
+    add_rect(list, cam, 0, 0, 8, 8, 2.0, 0, 1, 0);
+    add_rect(list, cam, 8, 0, 16, 8, 2.0, 0, 2, 0);
+    list.batches[0].chart = 0;
+    for (int i = 0; i < 4; ++i) list.vertices[i].lightmap = list.vertices[i].uv * glm::vec2(4, 3);
+    const synmov::FrameBuffers fb = gl().render(list, {synmov::kChannelRgb, 1});
+    for (int y = 0; y < 8; ++y)
+      for (int x = 0; x < 8; ++x)
+        for (int c = 0; c < 3; ++c) {
+          const float a = list.materials[0].albedo[c];
+          CHECK(fb.rgb.at(x, y, c) == synmov::linear_to_srgb8(a * 0.2f));
+          CHECK(fb.rgb.at(x + 8, y, c) > synmov::linear_to_srgb8(a * 0.2f));
+        }
+  }
+
+  TEST_CASE("chart visibility is sampled per texel: unlit texels give ambient, lit ones light") {
+    // A 4x1 chart, light 0 reaches texels 0 and 1 only: the left half of the rectangle is lit,
+    // and where both bilinear neighbours are unlit (right quarter) V = 0 exactly. The light is
+    // in the chart's lights, so this is the per-pixel V, not the per-batch skip.
+    const synmov::Camera cam = camera(16, 4);
+    DrawList list = empty_list(16, 4);
+    list.materials[0] = {glm::vec3(0.5f), -1};
+    list.ambient = glm::vec3(0.1f);
+    list.lights.push_back({glm::vec3(0, 0, 1), glm::vec3(2.0f), glm::vec3(1.0f, 0.0f, 0.1f)});
+    std::vector<synmov::LightmapChart> charts(1);
+    charts[0].width = 4;
+    charts[0].height = 1;
+    charts[0].visible = {1, 1, 0, 0};
+    charts[0].indirect.assign(4, glm::vec3(0.0f));
+    charts[0].any_visible = 1;
+    list.charts = &charts;
+    add_rect(list, cam, 0, 0, 16, 4, 2.0, 0, 1, 0);
+    list.batches[0].chart = 0;
+    for (DrawVertex& v : list.vertices) v.lightmap = v.uv * glm::vec2(4, 1);
+    const synmov::FrameBuffers fb = gl().render(list, {synmov::kChannelRgb, 1});
+    const int ambient = synmov::linear_to_srgb8(0.5f * 0.1f);
+    for (int y = 0; y < 4; ++y) {
+      // Pixel x has s = (x + 0.5) / 4 - 0.5 texels: x <= 5 has both neighbours lit (V = 1),
+      // x >= 10 both unlit (V = 0).
+      for (int x = 0; x <= 5; ++x) CHECK(fb.rgb.at(x, y, 0) > ambient + 20);
+      for (int x = 10; x < 16; ++x) CHECK(fb.rgb.at(x, y, 0) == ambient);
+    }
+  }
+
+  TEST_CASE("a 1x1 chart with the light's bit set renders as a batch without chart") {
+    // One texel: the weights are (1, 0, 0, 0) and V = 1 exactly, E = the texel's indirect.
+    const synmov::Camera cam = camera(12, 12);
+    DrawList list = empty_list(12, 12);
+    list.materials[0] = {glm::vec3(0.6f, 0.5f, 0.4f), -1};
+    list.ambient = glm::vec3(0.05f);
+    list.lights.push_back({glm::vec3(0.3f, -0.2f, 1), glm::vec3(2.0f), glm::vec3(1, 0.1f, 0.2f)});
+    add_rect(list, cam, 0, 0, 12, 12, 2.0, 0, 1, 0);
+    list.batches[0].indirect = glm::vec3(0.03f, 0.02f, 0.01f);
+    const synmov::FrameBuffers plain = gl().render(list, {synmov::kChannelRgb, 1});
+    std::vector<synmov::LightmapChart> charts(1);
+    charts[0].width = charts[0].height = 1;
+    charts[0].visible = {1};
+    charts[0].indirect = {glm::vec3(0.03f, 0.02f, 0.01f)};
+    charts[0].any_visible = 1;
+    list.charts = &charts;
+    list.batches[0].chart = 0;
+    for (DrawVertex& v : list.vertices) v.lightmap = v.uv;
+    const synmov::FrameBuffers charted = gl().render(list, {synmov::kChannelRgb, 1});
+    CHECK(synmov::sha256_hex(charted.rgb) == synmov::sha256_hex(plain.rgb));
+  }
+
+  TEST_CASE("light_factor 0 removes a light, 1 is the unbaked light") {
+    const synmov::Camera cam = camera(20, 20);
+    DrawList both = empty_list(20, 20);
+    both.materials[0] = {glm::vec3(0.7f, 0.6f, 0.5f), -1};
+    both.ambient = glm::vec3(0.04f);
+    both.lights.push_back({glm::vec3(-0.5f, 0, 1), glm::vec3(1.5f), glm::vec3(1, 0, 0.3f)});
+    both.lights.push_back(
+        {glm::vec3(0.5f, 0.2f, 1), glm::vec3(0.9f, 1.2f, 2.0f), glm::vec3(1, 0.2f, 0.1f)});
+    add_rect(both, cam, 0, 0, 20, 20, 2.0, 0, 1, 0);
+    DrawList only_first = both;
+    only_first.lights.pop_back();
+    DrawList removed = both;
+    removed.batches[0].light_factor[1] = 0.0f;
+    DrawList half = both;
+    half.batches[0].light_factor[1] = 0.5f;
+    const auto rgb = [](const DrawList& l) { return gl().render(l, {synmov::kChannelRgb, 1}).rgb; };
+    const synmov::Image<std::uint8_t> a = rgb(only_first), b = rgb(removed), full = rgb(both),
+                                      h = rgb(half);
+    CHECK(synmov::sha256_hex(a) == synmov::sha256_hex(b));
+    CHECK(synmov::sha256_hex(full) != synmov::sha256_hex(a));
+    // Half the second light lies between none and all of it, channel by channel.
+    int between = 0;
+    for (std::size_t i = 0; i < full.pixels.size(); ++i) {
+      CHECK(h.pixels[i] >= a.pixels[i]);
+      CHECK(h.pixels[i] <= full.pixels[i]);
+      between += h.pixels[i] > a.pixels[i] && h.pixels[i] < full.pixels[i];
+    }
+    CHECK(between > 100);
+  }
+
+  TEST_CASE("the radius window gives exactly the colour without the light beyond the radius") {
+    // Light 1 m in front of the plane z = 2 with radius 1.3 m: pixels whose point lies farther
+    // than the radius from the light must equal the frame without the light bit for bit;
+    // those well inside are lit.
+    const synmov::Camera cam = camera(32, 32);
+    DrawList list = empty_list(32, 32);
+    list.materials[0] = {glm::vec3(0.8f), -1};
+    list.ambient = glm::vec3(0.1f);
+    const double radius = 1.3;
+    synmov::ShadingLight light{glm::vec3(0, 0, 1), glm::vec3(3.0f), glm::vec3(1, 0, 0)};
+    light.inv_radius2 = float(1.0 / (radius * radius));
+    list.lights.push_back(light);
+    add_rect(list, cam, 0, 0, 32, 32, 2.0, 0, 1, 0);
+    DrawList dark = list;
+    dark.lights.clear();
+    DrawList unwindowed = list;
+    unwindowed.lights[0].inv_radius2 = 0.0f;
+    const synmov::FrameBuffers lit = gl().render(list, {synmov::kChannelRgb, 1});
+    const synmov::FrameBuffers none = gl().render(dark, {synmov::kChannelRgb, 1});
+    const synmov::FrameBuffers open = gl().render(unwindowed, {synmov::kChannelRgb, 1});
+    constexpr double kMargin = 0.01;  // metres either side of the radius left unchecked
+    int outside = 0, inside = 0;
+    for (int y = 0; y < 32; ++y)
+      for (int x = 0; x < 32; ++x) {
+        const glm::dvec3 p{(x - cam.cx) / cam.fx * 2.0, (y - cam.cy) / cam.fy * 2.0, 2.0};
+        const double d = glm::length(p - glm::dvec3(0, 0, 1));
+        if (d > radius + kMargin) {
+          ++outside;
+          for (int c = 0; c < 3; ++c) CHECK(lit.rgb.at(x, y, c) == none.rgb.at(x, y, c));
+          CHECK(open.rgb.at(x, y, 0) > none.rgb.at(x, y, 0));  // the window did the work
+        } else if (d < 0.8 * radius) {
+          ++inside;
+          CHECK(lit.rgb.at(x, y, 0) > none.rgb.at(x, y, 0));
+          CHECK(lit.rgb.at(x, y, 0) <= open.rgb.at(x, y, 0));
+        }
+      }
+    CHECK(outside > 100);
+    CHECK(inside > 30);
+  }
+
+  TEST_CASE("shadow channels: by-products of the shading, with or without RGB") {
+    // A floor lit by one light and a box above it casting a shadow (shadow volumes built by
+    // lib). The shadow and label channels must not depend on whether RGB is requested, the
+    // raw stencil mask comes back when shadow is asked for, and the shadow channel is a
+    // subset of it where the pixel is visibly darker than without the shadow.
+    synmov::Scene scene;
+    scene.ambient = glm::vec3(0.05f);
+    synmov::PointLight pl;
+    pl.position = {1.5, 1.0, 5.0};
+    pl.intensity = glm::vec3(20.0f);
+    pl.constant = 1.0f;
+    pl.quadratic = 0.05f;
+    scene.lights.push_back(pl);
+    synmov::StaticGeometry statics;
+    synmov::Mesh floor;
+    floor.name = "floor";
+    floor.object_id = 1;
+    floor.positions = {{-10, -10, 0}, {10, -10, 0}, {10, 10, 0}, {-10, 10, 0}};
+    floor.normals.assign(4, glm::vec3(0, 0, 1));
+    floor.indices = {0, 1, 2, 0, 2, 3};
+    statics.meshes.push_back(floor);
+    statics.materials.push_back({glm::vec3(0.6f), -1});
+    std::vector<synmov::Mesh> casters(1);
+    synmov::Mesh& box = casters[0];
+    box.name = "box";
+    box.instance_id = 7;
+    const glm::vec3 lo(-0.5f, -0.5f, 0.6f), hi(0.5f, 0.5f, 1.4f);
+    const glm::vec3 c[8] = {{lo.x, lo.y, lo.z}, {hi.x, lo.y, lo.z}, {hi.x, hi.y, lo.z},
+                            {lo.x, hi.y, lo.z}, {lo.x, lo.y, hi.z}, {hi.x, lo.y, hi.z},
+                            {hi.x, hi.y, hi.z}, {lo.x, hi.y, hi.z}};
+    const int faces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                             {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+    for (const auto& f : faces) {
+      const glm::vec3 n = glm::normalize(glm::cross(c[f[1]] - c[f[0]], c[f[2]] - c[f[0]]));
+      const std::uint32_t base = std::uint32_t(box.positions.size());
+      for (int k = 0; k < 4; ++k) {
+        box.positions.push_back(c[f[k]]);
+        box.normals.push_back(n);
+      }
+      for (std::uint32_t k : {0u, 1u, 2u, 0u, 2u, 3u}) box.indices.push_back(base + k);
+    }
+    const std::vector<synmov::Material> materials{{glm::vec3(0.8f, 0.7f, 0.6f), -1}};
+    synmov::Camera cam = camera(96, 72);
+    cam.look_at({0, -6, 4}, {0, 0, 0});
+    DrawList list = synmov::make_draw_list(scene, statics, casters, materials, cam);
+    const synmov::ShadowVolumes volumes = synmov::build_shadow_volumes(casters, list.lights, cam);
+    list.shadows = &volumes;
+    const synmov::ChannelMask shadow_only = synmov::kChannelShadow | synmov::kChannelLabels;
+    const synmov::FrameBuffers all = gl().render(list, {shadow_only | kAll, 1});
+    const synmov::FrameBuffers only = gl().render(list, {shadow_only, 1});
+    DrawList unshadowed = list;
+    unshadowed.shadows = nullptr;
+    const synmov::FrameBuffers bright = gl().render(unshadowed, {synmov::kChannelRgb, 1});
+    CHECK(only.rgb.empty());
+    CHECK(only.depth.empty());
+    CHECK(only.instance.empty());
+    REQUIRE(only.shadow.width == 96);
+    REQUIRE(only.shadow_stencil.width == 96);
+    CHECK(synmov::sha256_hex(only.shadow) == synmov::sha256_hex(all.shadow));
+    CHECK(synmov::sha256_hex(only.shadow_stencil) == synmov::sha256_hex(all.shadow_stencil));
+    CHECK(synmov::sha256_hex(only.labels) == synmov::sha256_hex(all.labels));
+    CHECK(synmov::sha256_hex(only.shadow_instance) == synmov::sha256_hex(all.shadow_instance));
+    int shadowed = 0;
+    for (int y = 0; y < 72; ++y)
+      for (int x = 0; x < 96; ++x) {
+        const std::uint16_t s = all.shadow.at(x, y), st = all.shadow_stencil.at(x, y);
+        CHECK((s & ~st) == 0);
+        if (s != 0) {
+          ++shadowed;
+          CHECK(all.instance.at(x, y) == 0);  // the box does not shadow itself visibly here
+          CHECK(all.labels.at(x, y) == 50);
+          CHECK(all.shadow_instance.at(x, y) == 7);
+          CHECK(all.rgb.at(x, y, 0) < bright.rgb.at(x, y, 0));
+        } else if (all.instance.at(x, y) == 0) {
+          CHECK(all.labels.at(x, y) == 0);
+        }
+      }
+    CHECK(shadowed > 100);
+    // Without shadow volumes the shadow channels are empty of shadow, and no RGB is returned.
+    const synmov::FrameBuffers none = gl().render(unshadowed, {shadow_only, 1});
+    CHECK(none.rgb.empty());
+    for (std::uint16_t v : none.shadow.pixels) CHECK(v == 0);
+    for (std::uint16_t v : none.shadow_stencil.pixels) CHECK(v == 0);
+  }
+
   TEST_CASE("invalid draw lists throw Error naming the problem") {
     DrawList list = empty_list(8, 8);
     list.width = 0;
