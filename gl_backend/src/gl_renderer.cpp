@@ -3,6 +3,7 @@
 // FBO, never the OSMesa window buffer, so the y-up orientation, formats and clear values are
 // all ours. docs/gl-backend.md describes the state and the read-back formats.
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <bit>
 #include <cmath>
@@ -610,27 +611,55 @@ class GlRenderer final : public Renderer {
   }
 
   // Per-batch uniforms of the baked light: chart position and size, or factors and indirect
-  // light, and the lights (< 16) that can reach the batch at all.
-  void set_baked_light(const Program& prog, const DrawBatch& b) {
+  // light, and the lights (< 16) that can reach the batch at all. Set only when they change
+  // (most batches share the defaults): llvmpipe re-uploads the constants after every change.
+  struct BakedUniforms {
+    int chart = -2;  // never a batch's value: the first batch sets everything
+    int first = 0, width = 0, height = 0;
+    std::array<float, kMaxBakedLights> factor{};
+    glm::vec3 indirect{0.0f};
     std::uint32_t reach = 0;
+    bool factors_set = false;  // factor and indirect hold what the program has
+  };
+  void set_baked_light(const Program& prog, const DrawBatch& b, BakedUniforms& cur) {
+    const bool first = cur.chart == -2;
     if (b.chart >= 0) {
       const LightmapChart& c = (*list_charts_)[b.chart];
-      api_.Uniform1i(prog.chart, chart_first_[b.chart]);
-      api_.Uniform2i(prog.chart_size, c.width, c.height);
-      reach = chart_lights_[b.chart];
-    } else {
-      api_.Uniform1i(prog.chart, -1);
-      api_.Uniform1fv(prog.light_factor, kMaxBakedLights, b.light_factor.data());
-      api_.Uniform3f(prog.indirect, b.indirect.x, b.indirect.y, b.indirect.z);
-      for (int l = 0; l < kMaxBakedLights; ++l)
-        if (b.light_factor[l] != 0.0f) reach |= 1u << l;
+      if (first || cur.chart != b.chart) {
+        if (first || cur.first != chart_first_[b.chart] || cur.chart < 0)
+          api_.Uniform1i(prog.chart, chart_first_[b.chart]);
+        if (first || cur.width != c.width || cur.height != c.height)
+          api_.Uniform2i(prog.chart_size, c.width, c.height);
+        if (first || cur.reach != chart_lights_[b.chart])
+          api_.Uniform1ui(prog.light_mask, chart_lights_[b.chart]);
+        cur.chart = b.chart;
+        cur.first = chart_first_[b.chart];
+        cur.width = c.width;
+        cur.height = c.height;
+        cur.reach = chart_lights_[b.chart];
+      }
+      return;
     }
-    api_.Uniform1ui(prog.light_mask, reach);
+    std::uint32_t reach = 0;
+    for (int l = 0; l < kMaxBakedLights; ++l)
+      if (b.light_factor[l] != 0.0f) reach |= 1u << l;
+    if (first || cur.chart != -1) api_.Uniform1i(prog.chart, -1);
+    if (!cur.factors_set || cur.factor != b.light_factor)
+      api_.Uniform1fv(prog.light_factor, kMaxBakedLights, b.light_factor.data());
+    if (!cur.factors_set || cur.indirect != b.indirect)
+      api_.Uniform3f(prog.indirect, b.indirect.x, b.indirect.y, b.indirect.z);
+    if (first || cur.reach != reach) api_.Uniform1ui(prog.light_mask, reach);
+    cur.chart = -1;
+    cur.factor = b.light_factor;
+    cur.indirect = b.indirect;
+    cur.factors_set = true;
+    cur.reach = reach;
   }
 
   // One pass over the batches in list order with `prog`.
   void draw_batches(const DrawList& list, const Program& prog, bool shade) {
     api_.UseProgram(prog.id);
+    BakedUniforms baked;
     for (const DrawBatch& b : list.batches) {
       if (b.index_count == 0) continue;
       if (shade) {
@@ -638,7 +667,7 @@ class GlRenderer final : public Renderer {
         api_.Uniform3f(prog.albedo, m.albedo.x, m.albedo.y, m.albedo.z);
         api_.Uniform1i(prog.has_texture, m.texture >= 0 ? 1 : 0);
         if (m.texture >= 0) api_.BindTexture(GL_TEXTURE_2D, texture_names_[m.texture]);
-        set_baked_light(prog, b);
+        set_baked_light(prog, b, baked);
       }
       api_.Uniform2ui(prog.ids, b.instance_id, b.object_id);
       api_.DrawElements(GL_TRIANGLES, GLsizei(b.index_count), GL_UNSIGNED_INT,
