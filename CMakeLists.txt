@@ -3,8 +3,10 @@ project(synmov VERSION 0.1.0 LANGUAGES C CXX)
 
 # Layout: one module = one folder = one target with a narrow public header
 # <module>/include/synmov/<module>.h. Dependencies point one way:
-#   lib <- raster, gl_backend, fields, characters <- crowd <- world <- apps
-# (world is built without crowd, placed people only, when SYNMOV_WITH_EMBREE is OFF)
+#   lib <- rays <- light; lib <- raster, gl_backend, fields, characters; rays <- crowd;
+#   crowd, light <- world <- apps
+# (rays, light and crowd need Embree; world is built without crowd, placed people only, when
+# SYNMOV_WITH_EMBREE is OFF)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
@@ -14,7 +16,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(SYNMOV_WITH_GL "Build the OSMesa OpenGL backend (gl_backend/)" ON)
-option(SYNMOV_WITH_EMBREE "Build modules that cast rays with Embree 3 (crowd/)" ON)
+option(SYNMOV_WITH_EMBREE "Build modules that cast rays with Embree 3 (rays/, crowd/, light/)" ON)
 option(SYNMOV_BUILD_TESTS "Build the doctest suites in tests/" ON)
 option(SYNMOV_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(SYNMOV_BUILD_FUZZ "Build libFuzzer harnesses in fuzz/ (needs clang)" OFF)
@@ -32,11 +34,12 @@ find_package(glm REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 
 # Modules in dependency order. A module folder that does not exist yet is skipped.
-foreach(module lib raster gl_backend fields characters crowd world)
+foreach(module lib rays raster gl_backend fields characters crowd light world)
   if(module STREQUAL "gl_backend" AND NOT SYNMOV_WITH_GL)
     continue()
   endif()
-  if(module STREQUAL "crowd" AND NOT SYNMOV_WITH_EMBREE)
+  if((module STREQUAL "crowd" OR module STREQUAL "rays" OR module STREQUAL "light") AND
+     NOT SYNMOV_WITH_EMBREE)
     continue()
   endif()
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)

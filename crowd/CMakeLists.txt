@@ -1,9 +1,7 @@
-# crowd/: co-field dynamics of museum visitors (paper Section 3) with Embree 3 rays.
+# crowd/: co-field dynamics of museum visitors (paper Section 3) with Embree 3 rays (rays/).
 # The dynamics core needs only lib; the leader motion and interest gradient come from fields/
 # and the animation classes, look-at joints and posed meshes from characters/ (adapters in
 # src/leader_source.cpp and src/character_bridge.cpp).
-find_package(embree 3 REQUIRED)
-
 synmov_module(crowd
   SOURCES
     src/core.cpp
@@ -13,8 +11,7 @@ synmov_module(crowd
     src/character_bridge.cpp
     src/simulation.cpp
     src/paths_image.cpp
-  DEPS synmov::lib
-  PRIVATE_DEPS embree)
+  DEPS synmov::lib synmov::rays)
 
 if(TARGET synmov_fields)
   target_link_libraries(synmov_crowd PUBLIC synmov::fields)

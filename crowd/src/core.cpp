@@ -264,7 +264,7 @@ CrowdCore::CrowdCore(std::shared_ptr<const ObstacleMap> obstacles,
       seed_(seed) {
   params_.validate();
   if (!obstacles_) obstacles_ = std::make_shared<ObstacleMap>();
-  if (!rays_) rays_ = std::make_shared<RayScene>(*obstacles_);
+  if (!rays_) rays_ = std::make_shared<RayScene>(obstacle_ray_scene(*obstacles_));
 }
 
 CrowdCore::~CrowdCore() = default;

@@ -142,8 +142,9 @@ CrowdSimulation::CrowdSimulation(const Scene& scene, const StaticGeometry* geome
   }
   m.obstacles = std::make_shared<ObstacleMap>(ObstacleMap::from_scene(scene));
   std::shared_ptr<RayScene> rays =
-      geometry ? std::make_shared<RayScene>(*geometry)
-               : std::make_shared<RayScene>(*m.obstacles, scene.plan.wall_height);
+      geometry
+          ? std::make_shared<RayScene>(*geometry)
+          : std::make_shared<RayScene>(obstacle_ray_scene(*m.obstacles, scene.plan.wall_height));
   m.core = std::make_unique<CrowdCore>(m.obstacles, rays, options.params, scene.seed);
   m.leaders = std::make_unique<LeaderSource>(m.scene, options.params.radius);
   for (std::size_t g = 0; g < scene.groups.size(); ++g) m.leaders->validate_group(g);

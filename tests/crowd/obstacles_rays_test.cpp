@@ -85,7 +85,7 @@ TEST_SUITE("crowd") {
 
   TEST_CASE("ray hits are recomputed in double on the triangle Embree reports") {
     auto map = crowd_test::make_map({{10, -5, 10.2, 5}});
-    RayScene rays(*map, 3.0);
+    RayScene rays = obstacle_ray_scene(*map, 3.0);
     CHECK(rays.triangle_count() == 8);
     const auto h = rays.intersect({1.1, 0.3, 0.5}, {1, 0, 0}, 100);
     REQUIRE(h.has_value());
@@ -102,7 +102,7 @@ TEST_SUITE("crowd") {
 
   TEST_CASE("occlusion rays see through a door and not through a wall") {
     auto map = crowd_test::make_map(crowd_test::two_rooms(1.0));
-    RayScene rays(*map, 3.0);
+    RayScene rays = obstacle_ray_scene(*map, 3.0);
     CHECK_FALSE(rays.occluded({5, 5, 1.6}, {15, 5, 1.6}));
     CHECK(rays.occluded({5, 2, 1.6}, {15, 2, 1.6}));
     CHECK_FALSE(rays.occluded({5, 2, 1.6}, {5, 2, 1.6}));  // zero length

@@ -27,6 +27,7 @@
 #include <glm/glm.hpp>
 
 #include "synmov/lib.h"
+#include "synmov/rays.h"
 
 namespace synmov::crowd {
 
@@ -161,38 +162,15 @@ class ObstacleMap {
 };
 
 // ---------------------------------------------------------------------------------------------
-// Rays (Embree 3 finds the triangle; distance and normal are recomputed in double)
+// Rays: synmov::RayScene (rays/, Embree 3 finds the triangle; distance and normal are
+// recomputed in double). Named here too so that crowd code and its users keep writing RayScene.
 
-struct RayHit {
-  double distance = 0;     ///< along the unit direction, m
-  glm::dvec3 normal{0.0};  ///< unit geometric normal facing the ray origin
-  std::uint32_t triangle = 0;
-};
+using synmov::RayHit;
+using synmov::RayScene;
 
-/// A static triangle scene for rays. Thread-safe queries after construction.
-class RayScene {
- public:
-  /// Triangles of every mesh (walls, pedestals, paintings...), world metres.
-  explicit RayScene(const StaticGeometry& geometry);
-  /// Obstacles extruded to vertical prisms of `height` (when no StaticGeometry is available).
-  explicit RayScene(const ObstacleMap& obstacles, double height = 3.0);
-  ~RayScene();
-  RayScene(const RayScene&) = delete;
-  RayScene& operator=(const RayScene&) = delete;
-
-  /// Nearest hit within (0, tmax] of a ray with unit direction `dir`; distance and normal come
-  /// from a double-precision ray/plane evaluation of the triangle Embree reports.
-  std::optional<RayHit> intersect(glm::dvec3 origin, glm::dvec3 dir, double tmax) const;
-  /// Whether anything blocks the open segment a-b.
-  bool occluded(glm::dvec3 a, glm::dvec3 b) const;
-  std::size_t triangle_count() const { return tri_.size() / 3; }
-
- private:
-  void build(std::vector<glm::dvec3> vertices);
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
-  std::vector<glm::dvec3> tri_;  // 3 vertices per triangle, double
-};
+/// The obstacles extruded to vertical prisms from z = 0 to `height` (when no StaticGeometry is
+/// available): one outward quad (two triangles) per polygon edge, obstacle by obstacle.
+RayScene obstacle_ray_scene(const ObstacleMap& obstacles, double height = 3.0);
 
 // ---------------------------------------------------------------------------------------------
 // Leader memory
