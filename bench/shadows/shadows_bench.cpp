@@ -171,7 +171,7 @@ void dump_disagreements(const ShadowVolumes& sv, const FrameBuffers& fb, double 
       if (!std::isfinite(z)) continue;
       const glm::dvec3 p = back_project(sv.camera, x, y, z);
       const std::uint16_t ray = ray_cast_shadow(sv, p);
-      const std::uint16_t st = fb.shadow.at(x, y);
+      const std::uint16_t st = fb.shadow_stencil.at(x, y);
       for (int li = 0; li < n; ++li) {
         if (((ray ^ st) >> li & 1u) == 0) continue;
         const glm::dvec3 L(sv.lights[li].position);
@@ -282,21 +282,30 @@ int main(int argc, char** argv) {
   o.threads = 2;
   const FrameBuffers fb = sw->render(list, o);
   constexpr double kEdgeBand = 0.01;  // metres from a silhouette edge
-  const ShadowAgreement a = compare_shadow_mask(sv, fb.depth, fb.shadow, 1, kEdgeBand);
-  long long shadowed = 0;
-  for (std::uint16_t m : fb.shadow.pixels) shadowed += m != 0;
+  const ShadowAgreement a = compare_shadow_mask(sv, fb.depth, fb.shadow_stencil, 1, kEdgeBand);
+  long long shadowed = 0, darkened = 0;
+  for (std::uint16_t m : fb.shadow_stencil.pixels) shadowed += m != 0;
+  for (std::uint16_t m : fb.shadow.pixels) darkened += m != 0;
   std::printf(
       "(pixel, light) pairs %lld, disagreeing %lld (%.4f%%), of which farther than %.0f mm "
-      "from a silhouette edge %lld; shadowed pixels %lld\n",
+      "from a silhouette edge %lld; shadowed pixels %lld (stencil), %lld (shadow channel: "
+      "visibly darker)\n",
       (long long)a.sampled, (long long)a.disagree, 100.0 * a.disagree / double(a.sampled),
-      kEdgeBand * 1000, (long long)a.disagree_far, shadowed);
+      kEdgeBand * 1000, (long long)a.disagree_far, shadowed, darkened);
   o.channels = kChannelRgb | kChannelDepth | kChannelShadow;
   const double with_ids = bench::time_runs([&] { sw->render(list, o); }, runs).median_ms;
   o.channels = kChannelRgb | kChannelDepth;
   const double without = bench::time_runs([&] { sw->render(list, o); }, runs).median_ms;
   std::printf("shadow channel (mask + ray-cast shadow ids) adds %.2f ms to the software frame\n",
               with_ids - without);
-  // The shadow-instance pass alone: library (1 and 2 threads) against the per-pixel baseline.
+  // The shadow-instance pass alone: library (1 and 2 threads) against the per-pixel baseline,
+  // over the shadow channel's pixels (the lost lights where darkened); the by-products as the
+  // frame shows them (fb.shadow is `lost` where darkened) give back the same channel.
+  ShadowShading shading;
+  shading.lost = fb.shadow;
+  shading.darkened = Image<std::uint8_t>(fb.shadow.width, fb.shadow.height, 1, 0);
+  for (std::size_t i = 0; i < fb.shadow.pixels.size(); ++i)
+    shading.darkened.pixels[i] = fb.shadow.pixels[i] != 0;
   Image<std::uint16_t> ref;
   const double ref_ms =
       bench::time_runs([&] { ref = ref_shadow_instance(sv, fb.depth, fb.shadow); }, runs).median_ms;
@@ -307,7 +316,7 @@ int main(int argc, char** argv) {
     FrameBuffers ids;
     const double ms =
         bench::time_runs(
-            [&] { finish_shadow_channels(list, so, fb.depth, fb.shadow, fb.shadow, ids); }, runs)
+            [&] { finish_shadow_channels(list, so, fb.depth, fb.shadow, shading, ids); }, runs)
             .median_ms;
     long long diff = 0;
     for (std::size_t i = 0; i < ref.pixels.size(); ++i)
@@ -321,17 +330,18 @@ int main(int argc, char** argv) {
   o.channels = kChannelRgb | kChannelDepth | kChannelShadow | kChannelLabels;
   const FrameBuffers s2 = sw->render(list, o);
   const FrameBuffers g2 = gl->render(list, o);
-  long long d_mask = 0, d_id = 0, d_rgb = 0, d_lab = 0;
+  long long d_stencil = 0, d_mask = 0, d_id = 0, d_rgb = 0, d_lab = 0;
   for (std::size_t i = 0; i < s2.shadow.pixels.size(); ++i) {
+    d_stencil += s2.shadow_stencil.pixels[i] != g2.shadow_stencil.pixels[i];
     d_mask += s2.shadow.pixels[i] != g2.shadow.pixels[i];
     d_id += s2.shadow_instance.pixels[i] != g2.shadow_instance.pixels[i];
     d_lab += s2.labels.pixels[i] != g2.labels.pixels[i];
     for (int k = 0; k < 3; ++k) d_rgb += s2.rgb.pixels[3 * i + k] != g2.rgb.pixels[3 * i + k];
   }
   std::printf(
-      "software vs GL: shadow mask %lld px, shadow ids %lld px, labels %lld px, RGB %lld "
-      "values differ\n",
-      d_mask, d_id, d_lab, d_rgb);
+      "software vs GL: stencil mask %lld px, shadow channel %lld px, shadow ids %lld px, "
+      "labels %lld px, RGB %lld values differ\n",
+      d_stencil, d_mask, d_id, d_lab, d_rgb);
 #endif
   return 0;
 }

@@ -17,8 +17,9 @@ inline constexpr int kFixedOne = 1 << kFixedOrder;
 /// 64x64 pixel tiles, as llvmpipe's TILE_SIZE.
 inline constexpr int kTileOrder = 6;
 inline constexpr int kTileSize = 1 << kTileOrder;
-/// Perspective-interpolated vertex attributes: world xyz, normal xyz, uv.
-inline constexpr int kNumAttribs = 8;
+/// Perspective-interpolated vertex attributes: world xyz, normal xyz, uv, lightmap (chart
+/// texels; set up exactly like uv, docs/shading.md).
+inline constexpr int kNumAttribs = 10;
 
 /// A vertex as the draw module holds it: clip position, window position (x, y, z, 1/w) and the
 /// attributes.
@@ -43,9 +44,9 @@ struct SetupTri {
   std::int32_t step_x[3], step_y[3];
   std::int32_t x0, y0, x1, y1;  ///< inclusive pixel bounding box, clamped to the framebuffer
   Plane z;                      ///< window depth plane
-  Plane oow;                    ///< 1/w plane (gl_FragCoord.w), set when metric depth or RGB
+  Plane oow;                    ///< 1/w plane (gl_FragCoord.w), set for metric depth or shading
   std::uint32_t batch;          ///< index into DrawList::batches
-  std::uint32_t shade;          ///< index into the attribute planes (RGB only), or kNoShade
+  std::uint32_t shade;          ///< index into the attribute planes (when shading), or kNoShade
   bool front;                   ///< front facing (counter-clockwise in GL window coordinates)
 };
 inline constexpr std::uint32_t kNoShade = 0xffffffffu;
@@ -66,8 +67,8 @@ struct SetupChunk {
 
 struct SetupParams {
   int width = 0, height = 0;
-  bool need_oow_plane = false;    ///< metric depth or RGB requested
-  bool need_attr_planes = false;  ///< RGB requested
+  bool need_oow_plane = false;    ///< metric depth or shading
+  bool need_attr_planes = false;  ///< shading (RGB, or the shadow by-products)
   ClipInterpolation clip_interpolation = ClipInterpolation::kDivide;
 };
 
@@ -157,6 +158,9 @@ struct FrameContext {
   const std::vector<SetupChunk>* shadow_chunks = nullptr;
   const std::vector<int>* light_of_batch = nullptr;
   Image<std::uint16_t>* shadow_out = nullptr;
+  /// Non-null: the shadow by-products (lost, darkened; docs/shading.md) are wanted, so pixels
+  /// with a non-zero stencil mask are shaded even when RGB is not requested.
+  ShadowShading* shading_out = nullptr;
   const SrgbTables* srgb = nullptr;
 };
 
@@ -165,18 +169,31 @@ inline constexpr std::uint32_t kNoTri = 0xffffffffu;
 inline constexpr int kChunkShift = 24;
 inline constexpr std::uint32_t kMaxChunkTris = 1u << kChunkShift;
 
-/// Per-worker tile memory (about 280 KiB), reused from tile to tile.
+/// Length of each per-pixel shading array in TileScratch: a tile plus one cache line, so that
+/// the twenty-odd arrays the shading streams through together start in different L1 cache sets
+/// (with a length of exactly 16 KiB they would all share one set and evict each other).
+inline constexpr int kShadeStride = kTileSize * kTileSize + 16;
+
+/// Per-worker tile memory (about 700 KiB), reused from tile to tile.
 struct TileScratch {
   std::uint32_t z[kTileSize * kTileSize];
   std::uint32_t id[kTileSize * kTileSize];
   std::uint32_t count[kTileSize * kTileSize];
   // Pixels queued for shading, structure of arrays: world xyz, unit normal xyz (facing the
-  // viewer), uv; their material, output address and irradiance.
-  float sh[8][kTileSize * kTileSize];
-  std::uint32_t material[kTileSize * kTileSize];
-  std::uint8_t* dst[kTileSize * kTileSize];
-  float irr[3][kTileSize * kTileSize];
-  std::uint32_t shadowed[kTileSize * kTileSize];  ///< light mask of each queued pixel
+  // viewer), uv; their material, output pixel, baked light (V per light, E), irradiance.
+  float sh[8][kShadeStride];
+  std::uint32_t material[kShadeStride];
+  std::uint32_t pixel[kShadeStride];  ///< output pixel index, y * width + x (row 0 top)
+  /// V[l] of docs/shading.md for lights l < kMaxBakedLights of the list.
+  float vis[kMaxBakedLights][kShadeStride];
+  /// Bit l (l < kMaxBakedLights): V[l] != 0, the only lights that can contribute (a light with
+  /// V = 0 adds exactly 0 and is skipped; docs/shading.md).
+  std::uint32_t active[kShadeStride];
+  float indirect[3][kShadeStride];  ///< E
+  float irr[3][kShadeStride];
+  float full[3][kShadeStride];           ///< irradiance without the shadow mask
+  std::uint32_t lost[kShadeStride];      ///< docs/shading.md `lost`
+  std::uint32_t shadowed[kShadeStride];  ///< light mask of each queued pixel
   /// Depth-fail stencil counters of the light being counted (low byte = GL's 8-bit stencil).
   std::int32_t stencil[kTileSize * kTileSize];
   std::uint16_t shadow_mask[kTileSize * kTileSize];  ///< bit l: in light l's shadow

@@ -56,11 +56,15 @@ void prepare(const DrawList& list, int threads, const SetupParams& params, Threa
       1);
 }
 
-void run_tiles(const FrameContext& ctx, int width, int height, int threads, ThreadPool& pool) {
+// `scratch` holds one TileScratch per worker; it only grows, and is kept from frame to frame
+// (its contents are rewritten by every tile before they are read).
+void run_tiles(const FrameContext& ctx, int width, int height, int threads, ThreadPool& pool,
+               std::vector<TileScratch>& scratch) {
   const int tiles_x = (width + kTileSize - 1) / kTileSize;
   const int tiles_y = (height + kTileSize - 1) / kTileSize;
   const int n_tiles = tiles_x * tiles_y;
-  std::vector<TileScratch> scratch(std::min(threads, n_tiles));
+  if (scratch.size() < std::size_t(std::min(threads, n_tiles)))
+    scratch.resize(std::size_t(std::min(threads, n_tiles)));
   // One tile a chunk: tiles differ widely in cost, so workers balance by taking them singly.
   pool.run(
       threads, std::size_t(n_tiles),
@@ -85,8 +89,9 @@ class SoftwareRenderer final : public Renderer {
     check_threads(options.threads);
     validate_draw_list(list);
     const ChannelMask requested = options.channels;
-    // The shadow channels are derived from the stencil mask, metric depth (shadow instance)
-    // and instance ids (labels); those are rendered internally when needed.
+    // The shadow channels are derived from the shading's by-products (lost, darkened), metric
+    // depth (shadow instance) and instance ids (labels); those are rendered internally when
+    // needed.
     const bool want_shadow_channels = (requested & (kChannelShadow | kChannelLabels)) != 0;
     // No shadow work at all unless RGB or a shadow channel needs it.
     const bool shadow_work = list.shadows != nullptr && !list.shadows->volumes.batches.empty() &&
@@ -113,11 +118,14 @@ class SoftwareRenderer final : public Renderer {
     }
     if (ch & kChannelInstance) fb.instance = Image<std::uint16_t>(W, H, 1, 0);
     if (ch & kChannelObject) fb.object = Image<std::uint16_t>(W, H, 1, 0);
+    // The shadow channels are made of the shading's by-products (lost, darkened), so shading
+    // runs for them (where the stencil mask is set) even when RGB is not requested.
+    const bool shade_by_products = want_shadow_channels && shadow_work;
     SetupParams params;
     params.width = W;
     params.height = H;
-    params.need_oow_plane = (ch & (kChannelRgb | kChannelDepth)) != 0;
-    params.need_attr_planes = (ch & kChannelRgb) != 0;
+    params.need_oow_plane = (ch & (kChannelRgb | kChannelDepth)) != 0 || shade_by_products;
+    params.need_attr_planes = (ch & kChannelRgb) != 0 || shade_by_products;
     params.clip_interpolation = config_.clip_interpolation;
     // One frame at a time per renderer object; scratch memory is reused between frames.
     std::lock_guard<std::mutex> lock(mutex_);
@@ -131,6 +139,11 @@ class SoftwareRenderer final : public Renderer {
     ctx.use_simd = config_.use_simd;
     Image<std::uint16_t> mask;
     if (shadow_work || want_shadow_channels) mask = Image<std::uint16_t>(W, H, 1, 0);
+    ShadowShading shading;
+    if (want_shadow_channels) {
+      shading.lost = Image<std::uint16_t>(W, H, 1, 0);
+      shading.darkened = Image<std::uint8_t>(W, H, 1, 0);
+    }
     if (shadow_work) {
       SetupParams vp;
       vp.width = W;
@@ -140,10 +153,12 @@ class SoftwareRenderer final : public Renderer {
       ctx.shadow_chunks = &shadow_frame_.chunks;
       ctx.light_of_batch = &list.shadows->light_of_batch;
       ctx.shadow_out = &mask;
+      if (want_shadow_channels) ctx.shading_out = &shading;
     }
-    run_tiles(ctx, W, H, options.threads, pool_);
+    run_tiles(ctx, W, H, options.threads, pool_, scratch_);
     if (want_shadow_channels)
-      finish_shadow_channels(list, options, fb.depth, fb.instance, mask, fb);
+      finish_shadow_channels(list, options, fb.depth, fb.instance, shading, fb);
+    if (requested & kChannelShadow) fb.shadow_stencil = std::move(mask);
     // Drop what was only rendered for the shadow channels.
     if (!(requested & kChannelDepth)) {
       fb.depth = {};
@@ -160,6 +175,7 @@ class SoftwareRenderer final : public Renderer {
   ThreadPool pool_;
   Frame frame_;
   Frame shadow_frame_;
+  std::vector<TileScratch> scratch_;
 };
 
 }  // namespace
@@ -191,7 +207,8 @@ Image<std::uint16_t> rasterize_coverage(const DrawList& list, int threads,
   ctx.coverage = true;
   ctx.coverage_out = &counts;
   ctx.use_simd = config.use_simd;
-  raster::run_tiles(ctx, list.width, list.height, threads, pool);
+  std::vector<raster::TileScratch> scratch;
+  raster::run_tiles(ctx, list.width, list.height, threads, pool, scratch);
   return counts;
 }
 

@@ -50,6 +50,8 @@ void process_vertices(const DrawList& list, std::size_t begin, std::size_t end,
     o.attr[5] = v.normal.z;
     o.attr[6] = v.uv.x;
     o.attr[7] = v.uv.y;
+    o.attr[8] = v.lightmap.x;
+    o.attr[9] = v.lightmap.y;
   }
 }
 

@@ -65,54 +65,131 @@ inline float dot3(const float* a, const float* b) {
     for (int c = 0; c < 3; ++c) n[c] = -n[c];
 }
 
-// ambient + sum over lights of intensity * (max(0, n.L) / (c + l d + q d^2)). Bit l of
-// `shadowed` (lights l < kMaxShadowLights) leaves light l out: the pixel lies in its shadow.
+// The baked light of queued pixel q (docs/shading.md, "baked light of the batch"): V[l] for the
+// list's lights l < n_baked into s.vis[l][q], the lights with V != 0 into s.active[q] and E
+// into s.indirect[.][q]. `lm` is the interpolated lightmap coordinate (chart texels).
+[[gnu::always_inline]] inline void baked_light(const DrawList& list, const DrawBatch& batch,
+                                               const float* lm, int n_baked, TileScratch& s,
+                                               int q) {
+  std::uint32_t active = 0;
+  if (batch.chart >= 0) {
+    const LightmapChart& chart = (*list.charts)[batch.chart];
+    const int W = chart.width, H = chart.height;
+    // Bilinear between texel centres, clamped at the chart's edge; a NaN coordinate becomes 0.
+    float sx = lm[0] - 0.5f, ty = lm[1] - 0.5f;
+    sx = sx > 0.0f ? sx : 0.0f;
+    sx = sx < float(W - 1) ? sx : float(W - 1);
+    ty = ty > 0.0f ? ty : 0.0f;
+    ty = ty < float(H - 1) ? ty : float(H - 1);
+    const float fi = std::floor(sx), fj = std::floor(ty);
+    const int i0 = int(fi), j0 = int(fj);
+    const float fs = sx - fi, ft = ty - fj;
+    const int i1 = std::min(i0 + 1, W - 1), j1 = std::min(j0 + 1, H - 1);
+    const float w00 = (1.0f - fs) * (1.0f - ft), w10 = fs * (1.0f - ft);
+    const float w01 = (1.0f - fs) * ft, w11 = fs * ft;
+    const std::size_t t00 = std::size_t(j0) * W + i0, t10 = std::size_t(j0) * W + i1;
+    const std::size_t t01 = std::size_t(j1) * W + i0, t11 = std::size_t(j1) * W + i1;
+    const std::uint32_t b00 = chart.visible[t00], b10 = chart.visible[t10];
+    const std::uint32_t b01 = chart.visible[t01], b11 = chart.visible[t11];
+    for (int l = 0; l < n_baked; ++l) {
+      const float v = ((float((b00 >> l) & 1u) * w00 + float((b10 >> l) & 1u) * w10) +
+                       float((b01 >> l) & 1u) * w01) +
+                      float((b11 >> l) & 1u) * w11;
+      s.vis[l][q] = v;
+      active |= std::uint32_t(v != 0.0f) << l;
+    }
+    const glm::vec3 &I00 = chart.indirect[t00], &I10 = chart.indirect[t10];
+    const glm::vec3 &I01 = chart.indirect[t01], &I11 = chart.indirect[t11];
+    for (int c = 0; c < 3; ++c)
+      s.indirect[c][q] = ((I00[c] * w00 + I10[c] * w10) + I01[c] * w01) + I11[c] * w11;
+  } else {
+    for (int l = 0; l < n_baked; ++l) {
+      const float v = batch.light_factor[l];
+      s.vis[l][q] = v;
+      active |= std::uint32_t(v != 0.0f) << l;
+    }
+    for (int c = 0; c < 3; ++c) s.indirect[c][q] = batch.indirect[c];
+  }
+  s.active[q] = active;
+}
+
+// The light loop of docs/shading.md for queued pixel q (world position p, unit normal n facing
+// the viewer, `shadowed` its stencil mask): irr (lights in the pixel's shadow left out), and,
+// when kByProducts, full (every light) and lost. A light l < kMaxBakedLights with V[l] = 0
+// (bit l of s.active[q] clear) adds exactly 0 and is skipped.
+template <bool kByProducts>
 [[gnu::always_inline]] inline void irradiance(const DrawList& list, const float* p, const float* n,
-                                              float* irr, std::uint32_t shadowed = 0) {
-  irr[0] = list.ambient.x;
-  irr[1] = list.ambient.y;
-  irr[2] = list.ambient.z;
+                                              const TileScratch& s, int q, std::uint32_t shadowed,
+                                              float* irr, float* full, std::uint32_t& lost) {
+  for (int c = 0; c < 3; ++c) {
+    full[c] = list.ambient[c] + s.indirect[c][q];
+    irr[c] = full[c];
+  }
+  lost = 0;
+  const std::uint32_t active = s.active[q];
   for (std::size_t li = 0; li < list.lights.size(); ++li) {
-    if (li < std::size_t(kMaxShadowLights) && ((shadowed >> li) & 1u)) continue;
+    const bool baked = li < std::size_t(kMaxBakedLights);
+    if (baked && ((active >> li) & 1u) == 0) continue;
     const ShadingLight& l = list.lights[li];
     const float to_light[3] = {l.position.x - p[0], l.position.y - p[1], l.position.z - p[2]};
     const float d = std::sqrt(dot3(to_light, to_light));
     const float L[3] = {to_light[0] / d, to_light[1] / d, to_light[2] / d};
     const float cosine = std::max(0.0f, dot3(n, L));
     const float denom = l.attenuation.x + l.attenuation.y * d + l.attenuation.z * (d * d);
-    const float k = cosine / denom;
-    irr[0] += l.intensity.x * k;
-    irr[1] += l.intensity.y * k;
-    irr[2] += l.intensity.z * k;
+    const float r2 = (d * d) * l.inv_radius2;
+    const float f = std::max(0.0f, 1.0f - r2 * r2);
+    const float k = ((cosine / denom) * (f * f)) * (baked ? s.vis[li][q] : 1.0f);
+    const float cl[3] = {l.intensity.x * k, l.intensity.y * k, l.intensity.z * k};
+    if (kByProducts)
+      for (int c = 0; c < 3; ++c) full[c] += cl[c];
+    if (baked && ((shadowed >> li) & 1u)) {
+      if (kByProducts && (cl[0] > 0.0f || cl[1] > 0.0f || cl[2] > 0.0f)) lost |= 1u << li;
+    } else {
+      for (int c = 0; c < 3; ++c) irr[c] += cl[c];
+    }
   }
 }
 
 #if SYNMOV_X86_KERNELS
-// The same as irradiance() for 8 pixels (structure of arrays; `shadowed` per pixel as there, or
-// null for none), lane by lane the same IEEE operations in the same order, so the same bits (a
-// shadowed lane keeps its previous sum, as the scalar loop's `continue` does): (x*x + y*y) + z*z,
-// sqrtps, divps, max(dot, 0) (maxps returns the second operand, 0, for a NaN as std::max(0, NaN)
-// does), (c + l*d) + q*(d*d). Returns how many of `count` pixels it did (a multiple of 8).
-[[gnu::target("avx2,fma")]] inline int irradiance_avx2(const DrawList& list, const float* px,
-                                                       const float* py, const float* pz,
-                                                       const float* nx, const float* ny,
-                                                       const float* nz, int count, float* ir,
-                                                       float* ig, float* ib,
-                                                       const std::uint32_t* shadowed) {
-  const __m256 zero = _mm256_setzero_ps();
-  const int n_maskable = int(std::min<std::size_t>(list.lights.size(), kMaxShadowLights));
+// The same as irradiance() for queued pixels [0, count), 8 at a time (structure of arrays in
+// the scratch; `shadowed` per pixel, or null for none), lane by lane the same IEEE operations in
+// the same order, so the same bits: (x*x + y*y) + z*z, sqrtps, divps, max(dot, 0) (maxps returns
+// the second operand, 0, for a NaN as std::max(0, NaN) does), (c + l*d) + q*(d*d), the window
+// max(1 - r2*r2, 0) likewise, k = ((cosine / denom) * (f*f)) * V. A lane that leaves a light out
+// (V = 0, or in its shadow for irr) keeps its previous sum, as the scalar loop's `continue`
+// does; a light no lane of the 8 needs is skipped. Writes s.irr (and with kByProducts s.full,
+// s.lost). Returns how many pixels it did (a multiple of 8).
+template <bool kByProducts>
+[[gnu::target("avx2,fma")]] inline int irradiance_avx2(const DrawList& list, TileScratch& s,
+                                                       int count, const std::uint32_t* shadowed) {
+  const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+  const std::size_t n_lights = list.lights.size();
+  const float* px = s.sh[0];
+  const float* py = s.sh[1];
+  const float* pz = s.sh[2];
+  const float* nx = s.sh[3];
+  const float* ny = s.sh[4];
+  const float* nz = s.sh[5];
   int k = 0;
   for (; k + 8 <= count; k += 8) {
     const __m256 Px = _mm256_loadu_ps(px + k), Py = _mm256_loadu_ps(py + k),
                  Pz = _mm256_loadu_ps(pz + k);
     const __m256 Nx = _mm256_loadu_ps(nx + k), Ny = _mm256_loadu_ps(ny + k),
                  Nz = _mm256_loadu_ps(nz + k);
-    __m256 r = _mm256_set1_ps(list.ambient.x), g = _mm256_set1_ps(list.ambient.y),
-           b = _mm256_set1_ps(list.ambient.z);
+    __m256 fr = _mm256_add_ps(_mm256_set1_ps(list.ambient.x), _mm256_loadu_ps(s.indirect[0] + k));
+    __m256 fg = _mm256_add_ps(_mm256_set1_ps(list.ambient.y), _mm256_loadu_ps(s.indirect[1] + k));
+    __m256 fb = _mm256_add_ps(_mm256_set1_ps(list.ambient.z), _mm256_loadu_ps(s.indirect[2] + k));
+    __m256 r = fr, g = fg, b = fb;
+    __m256i lost = _mm256_setzero_si256();
     const __m256i bits = shadowed != nullptr
                              ? _mm256_loadu_si256(reinterpret_cast<const __m256i*>(shadowed + k))
                              : _mm256_setzero_si256();
-    for (std::size_t li = 0; li < list.lights.size(); ++li) {
+    const __m256i act = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.active + k));
+    std::uint32_t any_active = 0;
+    for (int i = 0; i < 8; ++i) any_active |= s.active[k + i];
+    for (std::size_t li = 0; li < n_lights; ++li) {
+      const bool baked = li < std::size_t(kMaxBakedLights);
+      if (baked && ((any_active >> li) & 1u) == 0) continue;
       const ShadingLight& l = list.lights[li];
       const __m256 tx = _mm256_sub_ps(_mm256_set1_ps(l.position.x), Px);
       const __m256 ty = _mm256_sub_ps(_mm256_set1_ps(l.position.y), Py);
@@ -124,41 +201,71 @@ inline float dot3(const float* a, const float* b) {
       const __m256 dot = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(Nx, Lx), _mm256_mul_ps(Ny, Ly)),
                                        _mm256_mul_ps(Nz, Lz));
       const __m256 cosine = _mm256_max_ps(dot, zero);
+      const __m256 d2 = _mm256_mul_ps(d, d);
       const __m256 denom =
           _mm256_add_ps(_mm256_add_ps(_mm256_set1_ps(l.attenuation.x),
                                       _mm256_mul_ps(_mm256_set1_ps(l.attenuation.y), d)),
-                        _mm256_mul_ps(_mm256_set1_ps(l.attenuation.z), _mm256_mul_ps(d, d)));
-      const __m256 q = _mm256_div_ps(cosine, denom);
-      const __m256 r1 = _mm256_add_ps(r, _mm256_mul_ps(_mm256_set1_ps(l.intensity.x), q));
-      const __m256 g1 = _mm256_add_ps(g, _mm256_mul_ps(_mm256_set1_ps(l.intensity.y), q));
-      const __m256 b1 = _mm256_add_ps(b, _mm256_mul_ps(_mm256_set1_ps(l.intensity.z), q));
-      if (int(li) < n_maskable) {
-        // Lanes whose bit li is set keep the old sums.
+                        _mm256_mul_ps(_mm256_set1_ps(l.attenuation.z), d2));
+      const __m256 r2 = _mm256_mul_ps(d2, _mm256_set1_ps(l.inv_radius2));
+      const __m256 f = _mm256_max_ps(_mm256_sub_ps(one, _mm256_mul_ps(r2, r2)), zero);
+      __m256 q = _mm256_mul_ps(_mm256_div_ps(cosine, denom), _mm256_mul_ps(f, f));
+      q = _mm256_mul_ps(q, baked ? _mm256_loadu_ps(s.vis[li] + k) : one);
+      const __m256 cr = _mm256_mul_ps(_mm256_set1_ps(l.intensity.x), q);
+      const __m256 cg = _mm256_mul_ps(_mm256_set1_ps(l.intensity.y), q);
+      const __m256 cb = _mm256_mul_ps(_mm256_set1_ps(l.intensity.z), q);
+      const __m256 r1 = _mm256_add_ps(r, cr), g1 = _mm256_add_ps(g, cg), b1 = _mm256_add_ps(b, cb);
+      if (baked) {
+        // on: lanes with V != 0; off: lanes in the light's shadow (irr keeps the old sums).
         const __m256i bit = _mm256_set1_epi32(int(1u << li));
-        const __m256 off =
-            _mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_and_si256(bits, bit), bit));
-        r = _mm256_blendv_ps(r1, r, off);
-        g = _mm256_blendv_ps(g1, g, off);
-        b = _mm256_blendv_ps(b1, b, off);
+        const __m256i on_i = _mm256_cmpeq_epi32(_mm256_and_si256(act, bit), bit);
+        const __m256i off_i = _mm256_cmpeq_epi32(_mm256_and_si256(bits, bit), bit);
+        const __m256 on = _mm256_castsi256_ps(on_i);
+        const __m256 add = _mm256_castsi256_ps(_mm256_andnot_si256(off_i, on_i));
+        r = _mm256_blendv_ps(r, r1, add);
+        g = _mm256_blendv_ps(g, g1, add);
+        b = _mm256_blendv_ps(b, b1, add);
+        if (kByProducts) {
+          fr = _mm256_blendv_ps(fr, _mm256_add_ps(fr, cr), on);
+          fg = _mm256_blendv_ps(fg, _mm256_add_ps(fg, cg), on);
+          fb = _mm256_blendv_ps(fb, _mm256_add_ps(fb, cb), on);
+          const __m256 pos = _mm256_or_ps(_mm256_or_ps(_mm256_cmp_ps(cr, zero, _CMP_GT_OQ),
+                                                       _mm256_cmp_ps(cg, zero, _CMP_GT_OQ)),
+                                          _mm256_cmp_ps(cb, zero, _CMP_GT_OQ));
+          const __m256i hit =
+              _mm256_and_si256(_mm256_and_si256(on_i, off_i), _mm256_castps_si256(pos));
+          lost = _mm256_or_si256(lost, _mm256_and_si256(hit, bit));
+        }
       } else {
         r = r1;
         g = g1;
         b = b1;
+        if (kByProducts) {
+          fr = _mm256_add_ps(fr, cr);
+          fg = _mm256_add_ps(fg, cg);
+          fb = _mm256_add_ps(fb, cb);
+        }
       }
     }
-    _mm256_storeu_ps(ir + k, r);
-    _mm256_storeu_ps(ig + k, g);
-    _mm256_storeu_ps(ib + k, b);
+    _mm256_storeu_ps(s.irr[0] + k, r);
+    _mm256_storeu_ps(s.irr[1] + k, g);
+    _mm256_storeu_ps(s.irr[2] + k, b);
+    if (kByProducts) {
+      _mm256_storeu_ps(s.full[0] + k, fr);
+      _mm256_storeu_ps(s.full[1] + k, fg);
+      _mm256_storeu_ps(s.full[2] + k, fb);
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(s.lost + k), lost);
+    }
   }
   return k;
 }
 #endif  // SYNMOV_X86_KERNELS
 
-// albedo (times the nearest texel, repeat wrap) * irradiance, clamped, sRGB-encoded.
-[[gnu::always_inline]] inline void colour(const DrawList& list, const Material& m, float u, float v,
-                                          const float* irr, const SrgbTables& srgb,
-                                          std::uint8_t* rgb_out) {
-  float albedo[3] = {m.albedo.x, m.albedo.y, m.albedo.z};
+// albedo (times the nearest texel, repeat wrap) of material m at uv (u, v).
+[[gnu::always_inline]] inline void albedo_at(const DrawList& list, const Material& m, float u,
+                                             float v, const SrgbTables& srgb, float* albedo) {
+  albedo[0] = m.albedo.x;
+  albedo[1] = m.albedo.y;
+  albedo[2] = m.albedo.z;
   if (m.texture >= 0) {
     const Image<std::uint8_t>& tex = (*list.textures)[m.texture];
     // Nearest texel, repeat wrap: texel i covers u in [i/w, (i+1)/w), row 0 at v = 0.
@@ -173,10 +280,13 @@ inline float dot3(const float* a, const float* b) {
     const std::uint8_t* t = &tex.pixels[(std::size_t(j) * tex.width + i) * 3];
     for (int c = 0; c < 3; ++c) albedo[c] = albedo[c] * srgb.decode[t[c]];
   }
-  for (int c = 0; c < 3; ++c) {
-    float x = albedo[c] * irr[c];
-    x = std::min(std::max(x, 0.0f), 1.0f);
-    rgb_out[c] = srgb.encode(x);
+}
+
+// clamp(albedo * irr, 0, 1) per channel.
+[[gnu::always_inline]] inline void clamped_colour(const float* albedo, const float* irr, float* c) {
+  for (int k = 0; k < 3; ++k) {
+    const float x = albedo[k] * irr[k];
+    c[k] = std::min(std::max(x, 0.0f), 1.0f);
   }
 }
 
@@ -448,6 +558,10 @@ template <bool kCoverage, bool kAvx2>
   FrameBuffers& out = *f.out;
   const bool want_rgb = f.channels & kChannelRgb, want_depth = f.channels & kChannelDepth;
   const bool want_inst = f.channels & kChannelInstance, want_obj = f.channels & kChannelObject;
+  // The shadow by-products exist only where the stencil mask is non-zero (docs/shading.md), so
+  // without RGB only those pixels need shading; elsewhere lost and darkened stay 0.
+  ShadowShading* const by_products = shadows ? f.shading_out : nullptr;
+  const int n_baked = int(std::min<std::size_t>(list.lights.size(), kMaxBakedLights));
   int n_shade = 0;  // pixels queued for shading (structure of arrays in the scratch)
   for (int ly = 0; ly < th; ++ly) {
     const int py = py0 + ly, oy = H - 1 - py;
@@ -462,7 +576,8 @@ template <bool kCoverage, bool kAvx2>
       if (shadows && f.shadow_out != nullptr) f.shadow_out->at(px, oy) = std::uint16_t(shadowed);
       if (want_inst) out.instance.at(px, oy) = batch.instance_id;
       if (want_obj) out.object.at(px, oy) = batch.object_id;
-      if (!want_rgb && !want_depth) continue;
+      const bool shade = want_rgb || (by_products != nullptr && shadowed != 0);
+      if (!shade && !want_depth) continue;
       const float fx = float(px), fy = float(py);
       // gl_FragCoord.w is the interpolated 1/w; llvmpipe divides once and multiplies every
       // perspective attribute by the quotient.
@@ -471,7 +586,7 @@ template <bool kCoverage, bool kAvx2>
         out.window_depth.at(px, oy) = s.z[ly * kTileSize + lx];
         out.depth.at(px, oy) = inv;
       }
-      if (want_rgb) {
+      if (shade) {
         const ShadePlanes& sp = ch.shade[t.shade];
         float attr[kNumAttribs];
         for (int k = 0; k < kNumAttribs; ++k) attr[k] = eval_plane(sp.attr[k], fx, fy) * inv;
@@ -486,29 +601,58 @@ template <bool kCoverage, bool kAvx2>
         s.sh[5][q] = n[2];
         s.sh[6][q] = attr[6];
         s.sh[7][q] = attr[7];
+        baked_light(list, batch, &attr[8], n_baked, s, q);
         s.material[q] = std::uint32_t(batch.material);
         s.shadowed[q] = shadowed;
-        s.dst[q] = &out.rgb.at(px, oy);
+        s.pixel[q] = std::uint32_t(oy) * std::uint32_t(W) + std::uint32_t(px);
       }
     }
   }
   if (n_shade == 0) return;
   int done = 0;
 #if SYNMOV_X86_KERNELS
-  if constexpr (kAvx2)
-    done = irradiance_avx2(list, s.sh[0], s.sh[1], s.sh[2], s.sh[3], s.sh[4], s.sh[5], n_shade,
-                           s.irr[0], s.irr[1], s.irr[2], shadows ? s.shadowed : nullptr);
+  if constexpr (kAvx2) {
+    const std::uint32_t* sh = shadows ? s.shadowed : nullptr;
+    done = by_products != nullptr ? irradiance_avx2<true>(list, s, n_shade, sh)
+                                  : irradiance_avx2<false>(list, s, n_shade, sh);
+  }
 #endif
   for (int q = done; q < n_shade; ++q) {
     const float p[3] = {s.sh[0][q], s.sh[1][q], s.sh[2][q]};
     const float n[3] = {s.sh[3][q], s.sh[4][q], s.sh[5][q]};
-    float irr[3];
-    irradiance(list, p, n, irr, shadows ? s.shadowed[q] : 0u);
-    for (int c = 0; c < 3; ++c) s.irr[c][q] = irr[c];
+    const std::uint32_t shadowed = shadows ? s.shadowed[q] : 0u;
+    float irr[3], full[3];
+    std::uint32_t lost;
+    if (by_products != nullptr)
+      irradiance<true>(list, p, n, s, q, shadowed, irr, full, lost);
+    else
+      irradiance<false>(list, p, n, s, q, shadowed, irr, full, lost);
+    for (int c = 0; c < 3; ++c) {
+      s.irr[c][q] = irr[c];
+      s.full[c][q] = full[c];
+    }
+    s.lost[q] = lost;
   }
+  const SrgbTables& srgb = *f.srgb;
   for (int q = 0; q < n_shade; ++q) {
+    float albedo[3], c[3];
+    albedo_at(list, list.materials[s.material[q]], s.sh[6][q], s.sh[7][q], srgb, albedo);
     const float irr[3] = {s.irr[0][q], s.irr[1][q], s.irr[2][q]};
-    colour(list, list.materials[s.material[q]], s.sh[6][q], s.sh[7][q], irr, *f.srgb, s.dst[q]);
+    clamped_colour(albedo, irr, c);
+    const std::uint32_t pix = s.pixel[q];
+    if (want_rgb)
+      for (int k = 0; k < 3; ++k) out.rgb.pixels[std::size_t(pix) * 3 + k] = srgb.encode(c[k]);
+    if (by_products != nullptr && s.shadowed[q] != 0) {
+      // Darker than the same pixel with nobody there by at least 1 - kShadowKeepShare.
+      const float full[3] = {s.full[0][q], s.full[1][q], s.full[2][q]};
+      float cf[3];
+      clamped_colour(albedo, full, cf);
+      const float sf = (cf[0] + cf[1]) + cf[2], sc = (c[0] + c[1]) + c[2];
+      const std::uint32_t lost = s.lost[q];
+      by_products->lost.pixels[pix] = std::uint16_t(lost);
+      by_products->darkened.pixels[pix] =
+          std::uint8_t(lost != 0 && sf > 0.0f && sc <= kShadowKeepShare * sf);
+    }
   }
 }
 

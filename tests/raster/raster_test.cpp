@@ -4,6 +4,7 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -38,6 +39,62 @@ bool inside_convex(const std::vector<glm::dvec2>& poly, glm::dvec2 p, double mar
     if (cross * sign < margin) return false;
   }
   return true;
+}
+
+// A 64x64 window-space floor (two triangles covering the frame, world = window position in
+// pixels, z = 0.5, normal +z, front facing) with albedo 1 and ambient 0.
+DrawList lit_floor(int chart = -1) {
+  DrawList list = empty_list(64, 64);
+  list.ambient = glm::vec3(0.0f);
+  list.materials[0].albedo = glm::vec3(1.0f);
+  std::vector<DrawVertex> v = {window_vertex(list, 0, 0),   window_vertex(list, 64, 0),
+                               window_vertex(list, 64, 64), window_vertex(list, 0, 0),
+                               window_vertex(list, 64, 64), window_vertex(list, 0, 64)};
+  // Lightmap s runs from texel centre 0 (x = 0) to texel centre 1 (x = 64) of a 2x1 chart.
+  for (DrawVertex& d : v) d.lightmap = glm::vec2(0.5f + d.world.x / 64.0f, 0.5f);
+  add_batch(list, v, 1);
+  list.batches[0].chart = chart;
+  return list;
+}
+
+synmov::FrameBuffers render_rgb(const DrawList& list, bool simd = true, int threads = 1) {
+  synmov::SoftwareRasterConfig cfg;
+  cfg.use_simd = simd;
+  return synmov::make_software_renderer(cfg)->render(list, {synmov::kChannelRgb, threads});
+}
+
+// Sum of the channels' linear values over pixel i: the interval [lo, hi] the clamped linear
+// colour sum lies in, given its sRGB bytes (byte k encodes [threshold k, threshold k+1)).
+void linear_sum_bounds(const Image<std::uint8_t>& rgb, std::size_t i, double& lo, double& hi) {
+  const std::array<float, 256>& t = synmov::srgb8_thresholds();
+  lo = hi = 0.0;
+  for (int c = 0; c < 3; ++c) {
+    const int k = rgb.pixels[3 * i + c];
+    lo += k == 0 ? 0.0 : double(t[k]);
+    hi += k == 255 ? 1.0 : double(t[k + 1]);
+  }
+}
+
+// A closed box (4 vertices per face), counter-clockwise seen from outside.
+synmov::Mesh box(glm::dvec3 lo, glm::dvec3 hi, std::uint16_t instance) {
+  synmov::Mesh m;
+  m.name = "box";
+  m.instance_id = instance;
+  const glm::dvec3 c[8] = {{lo.x, lo.y, lo.z}, {hi.x, lo.y, lo.z}, {hi.x, hi.y, lo.z},
+                           {lo.x, hi.y, lo.z}, {lo.x, lo.y, hi.z}, {hi.x, lo.y, hi.z},
+                           {hi.x, hi.y, hi.z}, {lo.x, hi.y, hi.z}};
+  const int faces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                           {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+  for (const auto& f : faces) {
+    const glm::dvec3 n = glm::normalize(glm::cross(c[f[1]] - c[f[0]], c[f[2]] - c[f[0]]));
+    const std::uint32_t base = std::uint32_t(m.positions.size());
+    for (int k = 0; k < 4; ++k) {
+      m.positions.push_back(glm::vec3(c[f[k]]));
+      m.normals.push_back(glm::vec3(n));
+    }
+    for (std::uint32_t k : {0u, 1u, 2u, 0u, 2u, 3u}) m.indices.push_back(base + k);
+  }
+  return m;
 }
 
 }  // namespace
@@ -543,5 +600,265 @@ TEST_SUITE("raster") {
     CHECK(synmov::sha256_hex(a.object) == synmov::sha256_hex(b.object));
     CHECK(synmov::sha256_hex(synmov::rasterize_coverage(list, 1, simd)) ==
           synmov::sha256_hex(synmov::rasterize_coverage(list, 1, plain)));
+  }
+  TEST_CASE("light window: exactly 0 at and beyond the radius, no change as the radius grows") {
+    DrawList list = lit_floor();
+    const glm::vec3 at(32.0f, 32.0f, 10.5f);  // 10 pixels above the floor (z = 0.5)
+    const double radius = 25.0;
+    list.lights.push_back(
+        {at, glm::vec3(1.0f), glm::vec3(1, 0, 0), float(1.0 / (radius * radius))});
+    for (const bool simd : {true, false}) {
+      const synmov::FrameBuffers fb = render_rgb(list, simd);
+      int dark = 0, lit = 0;
+      for (int y = 0; y < 64; ++y)
+        for (int x = 0; x < 64; ++x) {
+          // World position of output pixel (x, y): window (x + 0.5, 63 - y + 0.5).
+          const double dx = x + 0.5 - at.x, dy = (63 - y) + 0.5 - at.y, dz = 0.5 - at.z;
+          const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+          const int v = fb.rgb.at(x, y, 0);
+          // Margins: interpolated positions are off by rounding only (1e-5 relative); at
+          // 0.98 R the window still leaves several sRGB levels.
+          if (d >= radius * (1.0 + 1e-5)) {
+            CHECK(v == 0);
+            ++dark;
+          } else if (d <= radius * 0.98) {
+            CHECK(v > 0);
+            ++lit;
+          }
+        }
+      CHECK(dark > 500);
+      CHECK(lit > 1000);
+    }
+    // A radius so large that (d / R)^4 vanishes next to 1 in float gives exactly the frame
+    // without a window (inv_radius2 = 0).
+    DrawList far = list, none = list;
+    far.lights[0].inv_radius2 = float(1.0 / (1.0e4 * 1.0e4));
+    none.lights[0].inv_radius2 = 0.0f;
+    CHECK(render_rgb(far).rgb.pixels == render_rgb(none).rgb.pixels);
+    CHECK(render_rgb(far, false).rgb.pixels == render_rgb(none).rgb.pixels);
+    // ... while a finite radius does dim it.
+    CHECK(render_rgb(list).rgb.pixels != render_rgb(none).rgb.pixels);
+  }
+
+  TEST_CASE("baked light: chart visibility is sampled bilinearly; V = 0 leaves exactly ambient") {
+    std::vector<synmov::LightmapChart> charts(3);
+    for (synmov::LightmapChart& c : charts) {
+      c.width = 2;
+      c.height = 1;
+      c.indirect.assign(2, glm::vec3(0.0f));
+    }
+    charts[0].visible = {0x2u, 0x2u};  // light 0 reaches neither texel (light 1 both)
+    charts[1].visible = {0x1u, 0x0u};  // light 0 reaches texel 0 only
+    charts[2].visible = {0x1u, 0x1u};  // light 0 reaches both
+    for (synmov::LightmapChart& c : charts)
+      c.any_visible = std::uint16_t(c.visible[0] | c.visible[1]);
+    auto frame = [&](int chart, float ambient, bool simd) {
+      DrawList list = lit_floor(chart);
+      list.charts = &charts;
+      list.ambient = glm::vec3(ambient);
+      list.materials[0].albedo = glm::vec3(0.8f, 0.6f, 0.4f);
+      list.lights.push_back(
+          {glm::vec3(32.0f, 32.0f, 1000.0f), glm::vec3(0.9f), glm::vec3(1, 0, 0), 0.0f});
+      return render_rgb(list, simd).rgb;
+    };
+    for (const bool simd : {true, false}) {
+      CAPTURE(simd);
+      // Not visible: black with ambient 0, exactly albedo * ambient with ambient 0.2.
+      const Image<std::uint8_t> none0 = frame(0, 0.0f, simd), none = frame(0, 0.2f, simd);
+      for (auto v : none0.pixels) CHECK(v == 0);
+      int wrong = 0;
+      for (int i = 0; i < 64 * 64; ++i)
+        for (int c = 0; c < 3; ++c)
+          wrong += none.pixels[3 * i + c] !=
+                   synmov::linear_to_srgb8(glm::vec3(0.8f, 0.6f, 0.4f)[c] * 0.2f);
+      CHECK(wrong == 0);
+      // Half visible: between none and all, falling from the visible texel (left) to the other.
+      const Image<std::uint8_t> half = frame(1, 0.2f, simd), all = frame(2, 0.2f, simd);
+      int between = 0, outside = 0;
+      for (std::size_t i = 0; i < half.pixels.size(); ++i) {
+        outside += half.pixels[i] < none.pixels[i] || half.pixels[i] > all.pixels[i];
+        between += half.pixels[i] > none.pixels[i] && half.pixels[i] < all.pixels[i];
+      }
+      CHECK(outside == 0);
+      CHECK(between > 64 * 64);
+      for (int y = 0; y < 64; y += 9) {
+        // V = 1 - x / 64 at window x: near `all` on the left, near `none` on the right.
+        CHECK(all.at(1, y, 0) - half.at(1, y, 0) < half.at(1, y, 0) - none.at(1, y, 0));
+        CHECK(all.at(62, y, 0) - half.at(62, y, 0) > half.at(62, y, 0) - none.at(62, y, 0));
+        for (int x = 0; x + 1 < 64; ++x) CHECK(half.at(x, y, 0) >= half.at(x + 1, y, 0));
+      }
+    }
+    // Indirect light adds to ambient (bilinear too): a chart with indirect 0.3 everywhere and
+    // no visible light is albedo * (0.2 + 0.3) up to the weights' rounding.
+    charts[0].indirect.assign(2, glm::vec3(0.3f));
+    const Image<std::uint8_t> ind = frame(0, 0.2f, true);
+    CHECK(ind.pixels == frame(0, 0.2f, false).pixels);
+    for (int i = 0; i < 64 * 64; i += 7)
+      CHECK(std::abs(int(ind.pixels[3 * i]) - int(synmov::linear_to_srgb8(0.8f * 0.5f))) <= 1);
+  }
+
+  TEST_CASE(
+      "baked light: light_factor 0 removes a light exactly; lights from 16 on are not baked") {
+    const synmov::Camera cam = test_camera(160, 120);
+    DrawList list = random_scene(cam, 600, 5);
+    list.lights[0].inv_radius2 = float(1.0 / (9.0 * 9.0));
+    for (DrawBatch& b : list.batches) b.light_factor[1] = 0.0f;
+    DrawList only0 = list;
+    only0.lights.resize(1);
+    for (const bool simd : {true, false}) {
+      CHECK(render_rgb(list, simd, 2).rgb.pixels == render_rgb(only0, true, 1).rgb.pixels);
+    }
+    // A partial factor dims the light (and never brightens).
+    DrawList half = list;
+    for (DrawBatch& b : half.batches) b.light_factor[0] = 0.5f;
+    const Image<std::uint8_t> h = render_rgb(half).rgb, full = render_rgb(list).rgb;
+    int dimmer = 0, brighter = 0;
+    for (std::size_t i = 0; i < h.pixels.size(); ++i) {
+      dimmer += h.pixels[i] < full.pixels[i];
+      brighter += h.pixels[i] > full.pixels[i];
+    }
+    CHECK(brighter == 0);
+    CHECK(dimmer > 1000);
+    // 17 lights, every factor 0: only light 16 (no factor, V = 1) is left.
+    DrawList many = list;
+    many.lights.resize(17, list.lights[1]);
+    many.lights[16] = list.lights[0];
+    for (DrawBatch& b : many.batches) b.light_factor.fill(0.0f);
+    DrawList last = list;
+    last.lights.resize(1);
+    CHECK(render_rgb(many).rgb.pixels == render_rgb(last).rgb.pixels);
+    CHECK(render_rgb(many, false).rgb.pixels == render_rgb(last).rgb.pixels);
+  }
+
+  TEST_CASE(
+      "baked light: charts, factors, indirect and windows give the same bits in every kernel") {
+    const synmov::Camera cam = test_camera(250, 190);
+    DrawList list = random_scene(cam, 2500, 77);
+    synmov::RandomStream rng(78, 0, 0);
+    std::vector<synmov::LightmapChart> charts(5);
+    for (synmov::LightmapChart& c : charts) {
+      c.width = 1 + int(rng.uniform() * 9);
+      c.height = 1 + int(rng.uniform() * 9);
+      for (int t = 0; t < c.width * c.height; ++t) {
+        c.visible.push_back(std::uint16_t(rng.uniform() * 65536.0));
+        c.indirect.push_back(glm::vec3(float(0.2 * rng.uniform()), float(0.2 * rng.uniform()),
+                                       float(0.2 * rng.uniform())));
+        c.any_visible |= c.visible.back();
+      }
+    }
+    list.charts = &charts;
+    for (int l = 0; l < 4; ++l)
+      list.lights.push_back({glm::vec3(float(rng.uniform(-4, 4)), float(rng.uniform(0, 10)),
+                                       float(rng.uniform(-2, 3))),
+                             glm::vec3(float(rng.uniform(1, 5))), glm::vec3(1, 0.1f, 0.05f),
+                             float(1.0 / std::pow(rng.uniform(2.0, 12.0), 2.0))});
+    for (std::size_t b = 0; b < list.batches.size(); ++b) {
+      DrawBatch& batch = list.batches[b];
+      if (b % 3 == 0) {
+        batch.chart = int(b / 3 % charts.size());
+        const synmov::LightmapChart& c = charts[batch.chart];
+        for (std::uint32_t i = 0; i < batch.index_count; ++i)
+          list.vertices[list.indices[batch.first_index + i]].lightmap = glm::vec2(
+              float(rng.uniform(-1.0, c.width + 1.0)), float(rng.uniform(-1.0, c.height + 1.0)));
+      } else {
+        for (float& f : batch.light_factor) f = rng.uniform() < 0.3 ? 0.0f : float(rng.uniform());
+        batch.indirect = glm::vec3(float(0.1 * rng.uniform()));
+      }
+    }
+    synmov::SoftwareRasterConfig simd, plain;
+    plain.use_simd = false;
+    const synmov::FrameBuffers a = synmov::make_software_renderer(simd)->render(list, {kAll, 1});
+    const synmov::FrameBuffers b = synmov::make_software_renderer(plain)->render(list, {kAll, 3});
+    CHECK(synmov::sha256_hex(a.rgb) == synmov::sha256_hex(b.rgb));
+    int lit = 0;
+    for (auto v : a.rgb.pixels) lit += v > 0;
+    CHECK(lit > 250 * 190);
+  }
+
+  TEST_CASE("labels: 50 exactly where the colour is darker than with nobody there by the rule") {
+    // A floor, a person-sized box, three lights with windows: one strong (its shadow darkens by
+    // far more than 10 %), one faint (far less than 10 %), one in between.
+    synmov::Scene scene;
+    scene.ambient = glm::vec3(0.03f);
+    synmov::StaticGeometry statics;
+    synmov::Mesh floor;
+    floor.name = "floor";
+    floor.object_id = 1;
+    floor.positions = {{-10, -10, 0}, {10, -10, 0}, {10, 10, 0}, {-10, 10, 0}};
+    floor.normals.assign(4, glm::vec3(0, 0, 1));
+    floor.indices = {0, 1, 2, 0, 2, 3};
+    statics.meshes.push_back(floor);
+    statics.materials.push_back({glm::vec3(0.6f), -1});
+    auto light = [](glm::dvec3 at, float intensity, double radius) {
+      synmov::PointLight l;
+      l.position = at;
+      l.intensity = glm::vec3(intensity);
+      l.quadratic = 0.05f;
+      l.radius = radius;
+      return l;
+    };
+    scene.lights.push_back(light({-3.0, 0.0, 4.0}, 20.0f, 30.0));
+    scene.lights.push_back(light({3.0, 0.0, 4.0}, 0.05f, 30.0));
+    scene.lights.push_back(light({0.0, 3.0, 3.0}, 3.0f, 12.0));
+    const std::vector<synmov::Mesh> casters{box({-0.4, -0.4, 0.0}, {0.4, 0.4, 1.7}, 3)};
+    const std::vector<synmov::Material> materials{{glm::vec3(0.8f, 0.7f, 0.6f), -1}};
+    synmov::Camera cam;
+    cam.width = 200;
+    cam.height = 150;
+    cam.fx = cam.fy = 180;
+    cam.cx = 99.5;
+    cam.cy = 74.5;
+    cam.look_at({0, -6, 4}, {0, 0, 0});
+    DrawList list = synmov::make_draw_list(scene, statics, casters, materials, cam);
+    const synmov::ShadowVolumes volumes = synmov::build_shadow_volumes(casters, list.lights, cam);
+    list.shadows = &volumes;
+    DrawList nobody = list;
+    nobody.shadows = nullptr;
+    const synmov::ChannelMask ch = synmov::kChannelRgb | synmov::kChannelInstance |
+                                   synmov::kChannelLabels | synmov::kChannelShadow;
+    synmov::SoftwareRasterConfig plain;
+    plain.use_simd = false;
+    const synmov::FrameBuffers fb = synmov::make_software_renderer()->render(list, {ch, 1});
+    const synmov::FrameBuffers fp = synmov::make_software_renderer(plain)->render(list, {ch, 2});
+    CHECK(fb.labels.pixels == fp.labels.pixels);
+    CHECK(fb.shadow.pixels == fp.shadow.pixels);
+    CHECK(fb.rgb.pixels == fp.rgb.pixels);
+    // Labels alone (no RGB) are the same labels.
+    const synmov::FrameBuffers lo =
+        synmov::make_software_renderer()->render(list, {synmov::kChannelLabels, 2});
+    CHECK(lo.labels.pixels == fb.labels.pixels);
+    CHECK(lo.rgb.empty());
+    CHECK(lo.shadow.empty());
+    const Image<std::uint8_t> free = render_rgb(nobody).rgb;
+    int labelled = 0, surely_dark = 0, stencil_not_dark = 0;
+    for (std::size_t i = 0; i < fb.labels.pixels.size(); ++i) {
+      if (fb.instance.pixels[i] != 0) {
+        CHECK(fb.labels.pixels[i] == 255);
+        continue;
+      }
+      // The bytes bound the clamped linear sums: Sc (with shadows) and Sf (nobody there).
+      double c_lo, c_hi, f_lo, f_hi;
+      linear_sum_bounds(fb.rgb, i, c_lo, c_hi);
+      linear_sum_bounds(free, i, f_lo, f_hi);
+      const double keep = double(synmov::kShadowKeepShare);
+      const bool darker = c_hi <= keep * f_lo * (1 - 1e-6);     // surely Sc <= 0.9 Sf
+      const bool not_darker = c_lo > keep * f_hi * (1 + 1e-6);  // surely Sc > 0.9 Sf
+      if (fb.labels.pixels[i] == 50) {
+        ++labelled;
+        CHECK(!not_darker);
+        CHECK(fb.shadow.pixels[i] != 0);
+      } else {
+        CHECK(fb.labels.pixels[i] == 0);
+        CHECK(!darker);
+        CHECK(fb.shadow.pixels[i] == 0);
+        stencil_not_dark += fb.shadow_stencil.pixels[i] != 0;
+      }
+      surely_dark += darker;
+    }
+    MESSAGE("labelled " << labelled << ", surely darker " << surely_dark
+                        << ", in the stencil but not darker " << stencil_not_dark);
+    CHECK(labelled > 200);
+    CHECK(surely_dark > 200);
+    CHECK(stencil_not_dark > 50);  // the faint light's shadow is in the mask, not labelled
   }
 }

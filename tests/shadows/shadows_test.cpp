@@ -111,9 +111,10 @@ FrameBuffers render_sw(const DrawList& list, ChannelMask ch = kShadowAll, int th
 constexpr double kEdgeBand = 0.03;  // metres
 
 void check_agreement(const TestScene& s, const FrameBuffers& fb, std::int64_t min_shadowed = 1) {
-  const ShadowAgreement a = compare_shadow_mask(s.volumes, fb.depth, fb.shadow, 1, kEdgeBand);
+  const ShadowAgreement a =
+      compare_shadow_mask(s.volumes, fb.depth, fb.shadow_stencil, 1, kEdgeBand);
   std::int64_t shadowed = 0;
-  for (std::uint16_t m : fb.shadow.pixels) shadowed += m != 0;
+  for (std::uint16_t m : fb.shadow_stencil.pixels) shadowed += m != 0;
   CHECK(shadowed >= min_shadowed);
   CHECK(a.sampled > 0);
   CHECK(a.disagree_far == 0);
@@ -204,7 +205,8 @@ TEST_SUITE("shadows") {
         // Straight below both boxes' overlap (light above the centre).
         if (std::abs(p.x - 0.15) < 0.1 && std::abs(p.y - 0.15) < 0.1 && p.z < 0.01) {
           ++both;
-          CHECK(fb.shadow.at(x, y) == 1);
+          CHECK(fb.shadow_stencil.at(x, y) == 1);
+          CHECK(fb.shadow.at(x, y) == 1);  // and visibly darker for it
           lower_id += fb.shadow_instance.at(x, y) == 2;
         }
       }
@@ -228,8 +230,9 @@ TEST_SUITE("shadows") {
     const FrameBuffers green = render_sw(g->list, kChannelRgb);
     int n = 0;
     for (std::size_t i = 0; i < fb.shadow.pixels.size(); ++i)
-      if (fb.shadow.pixels[i] == 1 && fb.instance.pixels[i] == 0) {
+      if (fb.shadow_stencil.pixels[i] == 1 && fb.instance.pixels[i] == 0) {
         ++n;
+        CHECK(fb.shadow.pixels[i] == 1);  // darker by far more than 10 %
         for (int c = 0; c < 3; ++c) CHECK(fb.rgb.pixels[3 * i + c] == green.rgb.pixels[3 * i + c]);
         // Only the grey ambient is left of red there; green is lit.
         CHECK(int(fb.rgb.pixels[3 * i + 1]) > int(fb.rgb.pixels[3 * i + 0]) + 40);
@@ -281,6 +284,7 @@ TEST_SUITE("shadows") {
     const FrameBuffers b = render_sw(s->list, kShadowAll, 3, false);
     CHECK(a.rgb.pixels == b.rgb.pixels);
     CHECK(a.shadow.pixels == b.shadow.pixels);
+    CHECK(a.shadow_stencil.pixels == b.shadow_stencil.pixels);
     CHECK(a.shadow_instance.pixels == b.shadow_instance.pixels);
     CHECK(a.labels.pixels == b.labels.pixels);
     // Without the shadow channels requested, RGB is the same and nothing else comes back.
@@ -288,13 +292,22 @@ TEST_SUITE("shadows") {
     CHECK(c.rgb.pixels == a.rgb.pixels);
     CHECK(c.depth.empty());
     CHECK(c.shadow.empty());
+    CHECK(c.shadow_stencil.empty());
+    // Labels alone: the same labels, with shading run for them but no RGB returned.
+    const FrameBuffers l = render_sw(s->list, kChannelLabels, 2, true);
+    CHECK(l.labels.pixels == a.labels.pixels);
+    CHECK(l.rgb.empty());
+    CHECK(l.shadow.empty());
+    CHECK(l.depth.empty());
   }
 
   TEST_CASE("shadow ids equal the exact ray cast's nearest caster for 1, 2 and 8 threads") {
     auto s = floor_scene(200, 150);
-    s->scene.lights.push_back(light({-2.0, 0.5, 5.0}, glm::vec3(20.0f, 5.0f, 5.0f)));
-    s->scene.lights.push_back(light({2.0, 1.0, 4.0}, glm::vec3(5.0f, 20.0f, 5.0f)));
-    s->scene.lights.push_back(light({0.0, -3.0, 3.0}, glm::vec3(5.0f, 5.0f, 20.0f)));
+    // Lights dim enough that the floor's colour never saturates, so that losing any one of
+    // them darkens it visibly (the shadow channel, whose ids these are, is the visible shadow).
+    s->scene.lights.push_back(light({-2.0, 0.5, 5.0}, glm::vec3(2.0f, 0.5f, 0.5f)));
+    s->scene.lights.push_back(light({2.0, 1.0, 4.0}, glm::vec3(0.5f, 2.0f, 0.5f)));
+    s->scene.lights.push_back(light({0.0, -3.0, 3.0}, glm::vec3(0.5f, 0.5f, 2.0f)));
     // Stacked and side-by-side boxes, so that many pixels are blocked by several casters at
     // different distances along the rays to different lights.
     s->casters.push_back(box_mesh("low", {-0.6, -0.6, 0.4}, {0.6, 0.6, 0.9}, 1));
@@ -303,19 +316,27 @@ TEST_SUITE("shadows") {
     s->casters.push_back(box_mesh("far", {-1.8, 0.8, 0.2}, {-1.2, 1.4, 2.2}, 4));
     s->build();
     const FrameBuffers fb = render_sw(s->list);
+    // The shading's by-products as far as the frame shows them: fb.shadow is `lost` where
+    // darkened, so these give back the same shadow channel.
+    ShadowShading shading;
+    shading.lost = fb.shadow;
+    shading.darkened = Image<std::uint8_t>(fb.shadow.width, fb.shadow.height, 1, 0);
+    for (std::size_t i = 0; i < fb.shadow.pixels.size(); ++i)
+      shading.darkened.pixels[i] = fb.shadow.pixels[i] != 0;
     RenderOptions o;
     o.channels = kChannelShadow;
     FrameBuffers out[3];
     const int threads[3] = {1, 2, 8};
     for (int k = 0; k < 3; ++k) {
       o.threads = threads[k];
-      finish_shadow_channels(s->list, o, fb.depth, fb.instance, fb.shadow, out[k]);
+      finish_shadow_channels(s->list, o, fb.depth, fb.instance, shading, out[k]);
     }
+    CHECK(out[0].shadow.pixels == fb.shadow.pixels);
     CHECK(out[0].shadow_instance.pixels == fb.shadow_instance.pixels);
     CHECK(out[1].shadow_instance.pixels == out[0].shadow_instance.pixels);
     CHECK(out[2].shadow_instance.pixels == out[0].shadow_instance.pixels);
-    // Where the ray cast blocks exactly the stencil's lights, the reference ray cast over the
-    // same lights must name the same caster.
+    // Where the ray cast blocks exactly the shadow channel's lights, the reference ray cast over
+    // the same lights must name the same caster.
     int compared = 0, multi = 0;
     bool seen[5] = {};
     for (int y = 0; y < fb.depth.height; ++y)
@@ -381,15 +402,18 @@ TEST_SUITE("shadows") {
         CHECK(fb.labels.pixels[i] == 255);
         continue;
       }
-      const std::uint16_t m = fb.shadow.pixels[i];
+      const std::uint16_t m = fb.shadow_stencil.pixels[i];
       if (m & 1u) {
         ++strong;
         CHECK(fb.labels.pixels[i] == 50);
+        CHECK(fb.shadow.pixels[i] == m);
       } else if (m == 2u) {
         ++faint;
         CHECK(fb.labels.pixels[i] == 0);
+        CHECK(fb.shadow.pixels[i] == 0);  // lost, but not visibly darker
       } else {
         CHECK(fb.labels.pixels[i] == 0);
+        CHECK(fb.shadow.pixels[i] == 0);
       }
     }
     CHECK(strong > 50);
@@ -406,8 +430,8 @@ TEST_SUITE("shadows") {
       bool changed = false;
       for (int c = 0; c < 3; ++c)
         changed |= fb.rgb.pixels[3 * i + c] != empty.rgb.pixels[3 * i + c];
-      if (fb.shadow.pixels[i] == 2u) faint_changed += changed;
-      if (fb.shadow.pixels[i] & 1u) strong_changed += changed;
+      if (fb.shadow_stencil.pixels[i] == 2u) faint_changed += changed;
+      if (fb.shadow_stencil.pixels[i] & 1u) strong_changed += changed;
     }
     CHECK(faint_changed <= faint / 10);
     CHECK(strong_changed == strong);
@@ -480,6 +504,7 @@ TEST_SUITE("shadows") {
       CAPTURE(variant);
       CHECK(a.window_depth.pixels == b.window_depth.pixels);
       CHECK(a.instance.pixels == b.instance.pixels);
+      CHECK(a.shadow_stencil.pixels == b.shadow_stencil.pixels);
       CHECK(a.shadow.pixels == b.shadow.pixels);
       CHECK(a.shadow_instance.pixels == b.shadow_instance.pixels);
       CHECK(a.labels.pixels == b.labels.pixels);
