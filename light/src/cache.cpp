@@ -161,7 +161,7 @@ std::string bake_cache_key(const Scene& scene, const StaticGeometry& statics,
   put(b, kSurfaceOffset);
   put(b, kMaxRayDistance);
   put(b, kBakeSeed);
-  put(b, kLightBounceStream);
+  put(b, static_cast<std::uint64_t>(kLightBounceStream));
   put(b, options.texel_size);
   put(b, std::int32_t(options.bounce_rays));
   put(b, std::uint64_t(scene.lights.size()));

@@ -89,10 +89,12 @@ TEST_SUITE("world") {
     CHECK(ent[room("entrance")] == 1);
     const auto egypt = world.visible_rooms(*s.find_camera("cam_egypt"));
     CHECK(egypt[room("egypt")] == 1);
-    CHECK(egypt[room("renaissance")] == 0);  // two rooms and no door in line away
-    int seen = 0;
-    for (auto v : ent) seen += v;
-    CHECK(seen < int(ent.size()));
+    CHECK(egypt[room("modern")] == 1);  // through the door in view
+    int seen_ent = 0, seen_egypt = 0;
+    for (auto v : ent) seen_ent += v;
+    for (auto v : egypt) seen_egypt += v;
+    CHECK(seen_ent < int(ent.size()));
+    CHECK(seen_egypt < int(egypt.size()));
     synmov::World all(synmov::builtin_museum(), test_world_options(false));
     for (auto v : all.visible_rooms(*s.find_camera("cam_egypt"))) CHECK(v == 1);
   }

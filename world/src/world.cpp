@@ -41,7 +41,7 @@ CharacterInput placement_input(const PersonPlacement& p, double time) {
 
 struct World::Light {
 #ifdef SYNMOV_WORLD_HAVE_LIGHT
-  std::unique_ptr<light::DynamicLighting> dynamic;
+  std::unique_ptr<LightBakeScene> dynamic;
 #endif
 };
 
@@ -52,17 +52,17 @@ World::World(const Scene& scene, WorldOptions options)
     throw Error("world: texel_size must be >= 0 metres (0 = no bake)");
 #ifdef SYNMOV_WORLD_HAVE_LIGHT
   if (options_.texel_size > 0.0) {
-    light::BakeOptions bo;
+    BakeOptions bo;
     bo.texel_size = options_.texel_size;
     bo.threads = options_.threads;
     const std::string dir =
-        options_.bake_cache == "default" ? light::default_cache_dir() : options_.bake_cache;
-    statics_ = light::bake_static_light_cached(scene_, statics_, bo, dir).geometry;
+        options_.bake_cache == "default" ? default_light_cache_dir() : options_.bake_cache;
+    statics_ = bake_static_light_cached(scene_, statics_, bo, dir).geometry;
     light_ = std::make_unique<Light>();
-    light_->dynamic = std::make_unique<light::DynamicLighting>(scene_, statics_);
+    light_->dynamic = std::make_unique<LightBakeScene>(scene_, statics_);
   }
 #endif
-  mesh_rooms_ = static_mesh_rooms(scene_, statics_);
+  mesh_rooms_ = mesh_rooms(scene_, statics_.meshes);
 }
 
 World::~World() = default;
@@ -136,10 +136,16 @@ std::vector<std::uint8_t> World::visible_rooms(const Camera& camera) const {
 }
 
 DrawList World::draw_list(const FrameContent& content, const Camera& camera) const {
-  std::vector<std::uint8_t> seen;
-  if (options_.cull) seen = static_meshes_seen(mesh_rooms_, visible_rooms(camera));
+  // People in rooms the camera cannot see into are hidden by walls: they are not drawn, but they
+  // still cast shadows (shadow_volumes takes every person).
+  std::vector<std::uint8_t> statics_seen, people_seen;
+  if (options_.cull) {
+    const std::vector<std::uint8_t> rooms = visible_rooms(camera);
+    statics_seen = meshes_seen(mesh_rooms_, rooms);
+    people_seen = meshes_seen(mesh_rooms(scene_, content.dynamic), rooms);
+  }
   return make_draw_list(scene_, statics_, content.dynamic, content.dynamic_materials, camera,
-                        seen);
+                        statics_seen, people_seen);
 }
 
 ShadowVolumes World::shadow_volumes(const FrameContent& content, const DrawList& list,

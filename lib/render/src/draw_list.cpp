@@ -96,10 +96,14 @@ ShadingLight shading_light(const PointLight& l) {
 
 DrawList make_draw_list(const Scene& scene, const StaticGeometry& statics,
                         std::span<const Mesh> dynamic, std::span<const Material> dynamic_materials,
-                        const Camera& camera, std::span<const std::uint8_t> static_drawn) {
+                        const Camera& camera, std::span<const std::uint8_t> static_drawn,
+                        std::span<const std::uint8_t> dynamic_drawn) {
   if (!static_drawn.empty() && static_drawn.size() != statics.meshes.size())
     throw Error("make_draw_list: static_drawn has " + std::to_string(static_drawn.size()) +
                 " entries for " + std::to_string(statics.meshes.size()) + " static meshes");
+  if (!dynamic_drawn.empty() && dynamic_drawn.size() != dynamic.size())
+    throw Error("make_draw_list: dynamic_drawn has " + std::to_string(dynamic_drawn.size()) +
+                " entries for " + std::to_string(dynamic.size()) + " dynamic meshes");
   if (camera.width <= 0 || camera.height <= 0 || !(camera.fx > 0) || !(camera.fy > 0) ||
       !(camera.near > 0))
     throw Error("camera '" + camera.id +
@@ -119,10 +123,11 @@ DrawList make_draw_list(const Scene& scene, const StaticGeometry& statics,
   for (std::size_t i = 0; i < statics.meshes.size(); ++i)
     if (static_drawn.empty() || static_drawn[i]) append_mesh(list, statics.meshes[i], camera, 0, M);
   const int dyn_offset = int(statics.materials.size());
-  for (const Mesh& m : dynamic) {
+  for (std::size_t i = 0; i < dynamic.size(); ++i) {
+    const Mesh& m = dynamic[i];
     if (m.material < 0 || std::size_t(m.material) >= dynamic_materials.size())
       throw Error("dynamic mesh '" + m.name + "': material index out of range");
-    append_mesh(list, m, camera, dyn_offset, M);
+    if (dynamic_drawn.empty() || dynamic_drawn[i]) append_mesh(list, m, camera, dyn_offset, M);
   }
   for (const DrawBatch& b : list.batches)
     SYNMOV_INVARIANT(b.material >= 0 && std::size_t(b.material) < list.materials.size(),

@@ -57,12 +57,12 @@ int camera_room(const Scene& scene, const Camera& cam) {
 
 }  // namespace
 
-std::vector<std::vector<int>> static_mesh_rooms(const Scene& scene, const StaticGeometry& statics) {
+std::vector<std::vector<int>> mesh_rooms(const Scene& scene, std::span<const Mesh> meshes) {
   const FloorPlan& plan = scene.plan;
   const double grow = plan.wall_thickness + kCellMembershipSlack;
-  std::vector<std::vector<int>> rooms(statics.meshes.size());
-  for (std::size_t m = 0; m < statics.meshes.size(); ++m) {
-    const Mesh& mesh = statics.meshes[m];
+  std::vector<std::vector<int>> rooms(meshes.size());
+  for (std::size_t m = 0; m < meshes.size(); ++m) {
+    const Mesh& mesh = meshes[m];
     if (mesh.positions.empty()) continue;
     glm::dvec2 lo(std::numeric_limits<double>::infinity()), hi(-lo);
     for (const glm::vec3& p : mesh.positions) {
@@ -82,6 +82,73 @@ std::vector<std::vector<int>> static_mesh_rooms(const Scene& scene, const Static
   return rooms;
 }
 
+namespace {
+
+// A rectangle of normalised device coordinates, [x0, x1] x [y0, y1].
+struct ScreenRect {
+  double x0 = -1, y0 = -1, x1 = 1, y1 = 1;
+  bool empty() const { return !(x0 <= x1 && y0 <= y1); }
+  ScreenRect cut(const ScreenRect& o) const {
+    return {std::max(x0, o.x0), std::max(y0, o.y0), std::min(x1, o.x1), std::min(y1, o.y1)};
+  }
+};
+
+// Widening of a projected door rectangle (NDC units): keeps the test conservative against the
+// rounding of the projection.
+constexpr double kPortalRectSlack = 1e-6;
+// Portal paths explored before giving up and calling every room visible (a plan with many
+// doors in loops could make the path search exponential).
+constexpr int kMaxPortalSteps = 100000;
+
+// The screen rectangle the door covers: the box of its projected corners, clipped to the
+// screen; the whole screen when a corner is behind the camera (its projection would flip).
+ScreenRect door_rect(const glm::dmat4& M, const glm::dvec3* corners) {
+  ScreenRect r{INFINITY, INFINITY, -INFINITY, -INFINITY};
+  for (int i = 0; i < 4; ++i) {
+    const glm::dvec4 c = M * glm::dvec4(corners[i], 1.0);
+    if (!(c.w > 0.0)) return ScreenRect{};
+    r.x0 = std::min(r.x0, c.x / c.w);
+    r.x1 = std::max(r.x1, c.x / c.w);
+    r.y0 = std::min(r.y0, c.y / c.w);
+    r.y1 = std::max(r.y1, c.y / c.w);
+  }
+  r = {r.x0 - kPortalRectSlack, r.y0 - kPortalRectSlack, r.x1 + kPortalRectSlack,
+       r.y1 + kPortalRectSlack};
+  return r.cut(ScreenRect{});
+}
+
+struct PortalWalk {
+  const PlanLayout& layout;
+  const std::vector<std::uint8_t>& open;
+  const std::vector<ScreenRect>& rects;
+  std::vector<std::uint8_t>& seen;
+  std::vector<std::uint8_t> on_path;
+  int steps = 0;
+
+  // Every room reached through a chain of doors whose screen rectangles still overlap: a line
+  // of sight into a room passes through each door on its way, so its pixel lies in all of
+  // their rectangles. False when the step budget ran out.
+  bool walk(int room, const ScreenRect& through) {
+    if (++steps > kMaxPortalSteps) return false;
+    seen[room] = 1;
+    on_path[room] = 1;
+    for (std::size_t d = 0; d < layout.doors.size(); ++d) {
+      if (!open[d]) continue;
+      const auto& joined = layout.doors[d].rooms;
+      if (joined[0] != room && joined[1] != room) continue;
+      const int other = joined[0] == room ? joined[1] : joined[0];
+      if (other < 0 || on_path[other]) continue;
+      const ScreenRect next = through.cut(rects[d]);
+      if (next.empty()) continue;
+      if (!walk(other, next)) return false;
+    }
+    on_path[room] = 0;
+    return true;
+  }
+};
+
+}  // namespace
+
 std::vector<std::uint8_t> visible_rooms(const Scene& scene, const PlanLayout& layout,
                                         const Camera& camera) {
   const std::size_t n = scene.plan.rooms.size();
@@ -89,8 +156,9 @@ std::vector<std::uint8_t> visible_rooms(const Scene& scene, const PlanLayout& la
   if (start < 0) return std::vector<std::uint8_t>(n, 1);
   std::vector<std::uint8_t> seen(n, 0);
   const glm::dmat4 M = camera.clip_from_world();
-  // Portals that pass the frustum test, computed once per door.
+  // Portals that pass the frustum test, and their screen rectangles, once per door.
   std::vector<std::uint8_t> portal_open(layout.doors.size(), 0);
+  std::vector<ScreenRect> rects(layout.doors.size());
   for (std::size_t d = 0; d < layout.doors.size(); ++d) {
     const DoorOpening& o = layout.doors[d];
     if (o.exterior || o.rooms.size() != 2) continue;
@@ -98,26 +166,14 @@ std::vector<std::uint8_t> visible_rooms(const Scene& scene, const PlanLayout& la
     const glm::dvec3 corners[4] = {{at - h, 0.0}, {at + h, 0.0}, {at + h, o.height},
                                    {at - h, o.height}};
     portal_open[d] = !outside_frustum(M, corners, 4);
+    if (portal_open[d]) rects[d] = door_rect(M, corners);
   }
-  // Breadth first from the camera's room; each room once, in increasing door order.
-  std::vector<int> queue{start};
-  seen[start] = 1;
-  for (std::size_t k = 0; k < queue.size(); ++k) {
-    const int r = queue[k];
-    for (std::size_t d = 0; d < layout.doors.size(); ++d) {
-      if (!portal_open[d]) continue;
-      const auto& joined = layout.doors[d].rooms;
-      if (joined[0] != r && joined[1] != r) continue;
-      const int other = joined[0] == r ? joined[1] : joined[0];
-      if (other < 0 || seen[other]) continue;
-      seen[other] = 1;
-      queue.push_back(other);
-    }
-  }
+  PortalWalk w{layout, portal_open, rects, seen, std::vector<std::uint8_t>(n, 0)};
+  if (!w.walk(start, ScreenRect{})) return std::vector<std::uint8_t>(n, 1);
   return seen;
 }
 
-std::vector<std::uint8_t> static_meshes_seen(const std::vector<std::vector<int>>& mesh_rooms,
+std::vector<std::uint8_t> meshes_seen(const std::vector<std::vector<int>>& mesh_rooms,
                                              const std::vector<std::uint8_t>& rooms_visible) {
   std::vector<std::uint8_t> drawn(mesh_rooms.size(), 0);
   for (std::size_t m = 0; m < mesh_rooms.size(); ++m) {

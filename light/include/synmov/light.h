@@ -56,9 +56,8 @@ inline constexpr std::uint32_t kBakeFormatVersion = 1;
 /// Key of the per-texel bounce-sample streams (RandomStream(kBakeSeed, texel, stream)): the
 /// bake depends on the geometry and the lights, not on the scene seed.
 inline constexpr std::uint64_t kBakeSeed = 0x6c696768746d6170ull;  // "lightmap"
-/// Stream number of the bounce rotation, "lbnc". (To become StreamPurpose::LightBounce with
-/// the same value when lib/base/random.h lists it; the output does not change.)
-inline constexpr std::uint64_t kLightBounceStream = 0x6c626e63ull;
+/// Stream of the bounce rotation.
+inline constexpr StreamPurpose kLightBounceStream = StreamPurpose::LightBounce;
 
 struct BakeOptions {
   double texel_size = 0.25;  ///< metres, in [kMinTexelSize, kMaxTexelSize]

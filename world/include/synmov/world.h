@@ -93,7 +93,7 @@ class World {
   WorldOptions options_;
   PlanLayout layout_;
   StaticGeometry statics_;
-  std::vector<std::vector<int>> mesh_rooms_;  ///< per static mesh (static_mesh_rooms)
+  std::vector<std::vector<int>> mesh_rooms_;  ///< per static mesh (cells.h mesh_rooms)
   std::unique_ptr<Light> light_;              ///< lights people (null without a bake)
   std::unique_ptr<People> people_;
 };

@@ -21,6 +21,8 @@ enum class StreamPurpose : std::uint64_t {
   PersonParams = 0x70657273,
   /// A follower's standing spot around a standing leader (entity: agent id), "spot".
   StandingSpot = 0x73706f74,
+  /// The bounce directions of a lightmap texel (entity: chart << 32 | texel), "lbnc".
+  LightBounce = 0x6c626e63,
 };
 
 /// FNV-1a's 64-bit offset basis.

@@ -70,12 +70,13 @@ ShadingLight shading_light(const PointLight& l);
 /// Builds the draw list for one camera: static geometry then dynamic meshes, meshes whose
 /// bounding box lies wholly outside the view frustum skipped. Dynamic meshes use materials
 /// appended after the static ones (dynamic_materials) so a mesh's `material` indexes
-/// static.materials.size() + i for dynamic material i. `static_drawn`, when not empty, has one
-/// entry per static mesh: 0 skips it (cells and portals, synmov/scene/cells.h). Throws Error on
-/// a non-finite vertex.
+/// static.materials.size() + i for dynamic material i. `static_drawn` and `dynamic_drawn`, when
+/// not empty, have one entry per static / dynamic mesh: 0 skips it (cells and portals,
+/// synmov/scene/cells.h). Throws Error on a non-finite vertex.
 DrawList make_draw_list(const Scene& scene, const StaticGeometry& statics,
                         std::span<const Mesh> dynamic, std::span<const Material> dynamic_materials,
-                        const Camera& camera, std::span<const std::uint8_t> static_drawn = {});
+                        const Camera& camera, std::span<const std::uint8_t> static_drawn = {},
+                        std::span<const std::uint8_t> dynamic_drawn = {});
 
 /// The input rules of both backends, checked once at their door so that a list one backend
 /// rejects the other rejects too: size in [1, kMaxImageSide] both ways, finite clip

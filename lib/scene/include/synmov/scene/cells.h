@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "synmov/scene/camera.h"
@@ -19,9 +20,9 @@ namespace synmov {
 /// within the wall thickness plus this slack of the room's outline, or lies inside it. Metres.
 inline constexpr double kCellMembershipSlack = 1.0e-3;
 
-/// Per static mesh, the rooms (indices into FloorPlan::rooms, increasing) it belongs to. A mesh
-/// in no room (outside the building) gets an empty list and is always drawn.
-std::vector<std::vector<int>> static_mesh_rooms(const Scene& scene, const StaticGeometry& statics);
+/// Per mesh, the rooms (indices into FloorPlan::rooms, increasing) it belongs to. A mesh in no
+/// room (outside the building) gets an empty list and is always drawn.
+std::vector<std::vector<int>> mesh_rooms(const Scene& scene, std::span<const Mesh> meshes);
 
 /// Per room, 1 when `camera` may see into it: its own room, then recursively every room behind
 /// a door whose opening (the door rectangle on the wall's centre line) is not wholly outside
@@ -30,9 +31,9 @@ std::vector<std::vector<int>> static_mesh_rooms(const Scene& scene, const Static
 std::vector<std::uint8_t> visible_rooms(const Scene& scene, const PlanLayout& layout,
                                         const Camera& camera);
 
-/// Per static mesh, 1 when it is to be drawn for a camera that sees `rooms_visible`: it belongs
-/// to a visible room or to none.
-std::vector<std::uint8_t> static_meshes_seen(const std::vector<std::vector<int>>& mesh_rooms,
+/// Per mesh, 1 when it is to be drawn for a camera that sees `rooms_visible`: it belongs to a
+/// visible room or to none.
+std::vector<std::uint8_t> meshes_seen(const std::vector<std::vector<int>>& mesh_rooms,
                                              const std::vector<std::uint8_t>& rooms_visible);
 
 }  // namespace synmov
