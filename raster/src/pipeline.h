@@ -183,8 +183,12 @@ struct TileScratch {
   // viewer), uv; their material, output pixel, baked light (V per light, E), irradiance.
   float sh[8][kShadeStride];
   std::uint32_t material[kShadeStride];
+  std::uint32_t batch[kShadeStride];  ///< index into DrawList::batches
+  std::uint32_t local[kShadeStride];  ///< index in the tile, ly * kTileSize + lx
   std::uint32_t pixel[kShadeStride];  ///< output pixel index, y * width + x (row 0 top)
-  /// V[l] of docs/shading.md for lights l < kMaxBakedLights of the list.
+  /// V[l] of docs/shading.md for lights l < kMaxBakedLights of the list, and E (`indirect`):
+  /// written when the pixel is queued for batches with a chart, filled from the batch only
+  /// where a loop reads them per pixel otherwise (fill_factor_rows in tile.cpp).
   float vis[kMaxBakedLights][kShadeStride];
   /// Bit l (l < kMaxBakedLights): V[l] != 0, the only lights that can contribute (a light with
   /// V = 0 adds exactly 0 and is skipped; docs/shading.md).

@@ -65,52 +65,64 @@ inline float dot3(const float* a, const float* b) {
     for (int c = 0; c < 3; ++c) n[c] = -n[c];
 }
 
-// The baked light of queued pixel q (docs/shading.md, "baked light of the batch"): V[l] for the
-// list's lights l < n_baked into s.vis[l][q], the lights with V != 0 into s.active[q] and E
-// into s.indirect[.][q]. `lm` is the interpolated lightmap coordinate (chart texels).
-[[gnu::always_inline]] inline void baked_light(const DrawList& list, const DrawBatch& batch,
+// The baked light of queued pixel q of a batch with a chart (docs/shading.md, "baked light of
+// the batch"): V[l] for the list's lights l < n_baked into s.vis[l][q], the lights with V != 0
+// into s.active[q] and E into s.indirect[.][q]. `lm` is the interpolated lightmap coordinate
+// (chart texels).
+[[gnu::always_inline]] inline void chart_light(const DrawList& list, const DrawBatch& batch,
                                                const float* lm, int n_baked, TileScratch& s,
                                                int q) {
+  const LightmapChart& chart = (*list.charts)[batch.chart];
+  const int W = chart.width, H = chart.height;
+  // Bilinear between texel centres, clamped at the chart's edge; a NaN coordinate becomes 0.
+  float sx = lm[0] - 0.5f, ty = lm[1] - 0.5f;
+  sx = sx > 0.0f ? sx : 0.0f;
+  sx = sx < float(W - 1) ? sx : float(W - 1);
+  ty = ty > 0.0f ? ty : 0.0f;
+  ty = ty < float(H - 1) ? ty : float(H - 1);
+  const float fi = std::floor(sx), fj = std::floor(ty);
+  const int i0 = int(fi), j0 = int(fj);
+  const float fs = sx - fi, ft = ty - fj;
+  const int i1 = std::min(i0 + 1, W - 1), j1 = std::min(j0 + 1, H - 1);
+  const float w00 = (1.0f - fs) * (1.0f - ft), w10 = fs * (1.0f - ft);
+  const float w01 = (1.0f - fs) * ft, w11 = fs * ft;
+  const std::size_t t00 = std::size_t(j0) * W + i0, t10 = std::size_t(j0) * W + i1;
+  const std::size_t t01 = std::size_t(j1) * W + i0, t11 = std::size_t(j1) * W + i1;
+  const std::uint32_t b00 = chart.visible[t00], b10 = chart.visible[t10];
+  const std::uint32_t b01 = chart.visible[t01], b11 = chart.visible[t11];
   std::uint32_t active = 0;
-  if (batch.chart >= 0) {
-    const LightmapChart& chart = (*list.charts)[batch.chart];
-    const int W = chart.width, H = chart.height;
-    // Bilinear between texel centres, clamped at the chart's edge; a NaN coordinate becomes 0.
-    float sx = lm[0] - 0.5f, ty = lm[1] - 0.5f;
-    sx = sx > 0.0f ? sx : 0.0f;
-    sx = sx < float(W - 1) ? sx : float(W - 1);
-    ty = ty > 0.0f ? ty : 0.0f;
-    ty = ty < float(H - 1) ? ty : float(H - 1);
-    const float fi = std::floor(sx), fj = std::floor(ty);
-    const int i0 = int(fi), j0 = int(fj);
-    const float fs = sx - fi, ft = ty - fj;
-    const int i1 = std::min(i0 + 1, W - 1), j1 = std::min(j0 + 1, H - 1);
-    const float w00 = (1.0f - fs) * (1.0f - ft), w10 = fs * (1.0f - ft);
-    const float w01 = (1.0f - fs) * ft, w11 = fs * ft;
-    const std::size_t t00 = std::size_t(j0) * W + i0, t10 = std::size_t(j0) * W + i1;
-    const std::size_t t01 = std::size_t(j1) * W + i0, t11 = std::size_t(j1) * W + i1;
-    const std::uint32_t b00 = chart.visible[t00], b10 = chart.visible[t10];
-    const std::uint32_t b01 = chart.visible[t01], b11 = chart.visible[t11];
-    for (int l = 0; l < n_baked; ++l) {
-      const float v = ((float((b00 >> l) & 1u) * w00 + float((b10 >> l) & 1u) * w10) +
-                       float((b01 >> l) & 1u) * w01) +
-                      float((b11 >> l) & 1u) * w11;
-      s.vis[l][q] = v;
-      active |= std::uint32_t(v != 0.0f) << l;
-    }
-    const glm::vec3 &I00 = chart.indirect[t00], &I10 = chart.indirect[t10];
-    const glm::vec3 &I01 = chart.indirect[t01], &I11 = chart.indirect[t11];
-    for (int c = 0; c < 3; ++c)
-      s.indirect[c][q] = ((I00[c] * w00 + I10[c] * w10) + I01[c] * w01) + I11[c] * w11;
-  } else {
-    for (int l = 0; l < n_baked; ++l) {
-      const float v = batch.light_factor[l];
-      s.vis[l][q] = v;
-      active |= std::uint32_t(v != 0.0f) << l;
-    }
+  for (int l = 0; l < n_baked; ++l) {
+    const float v = ((float((b00 >> l) & 1u) * w00 + float((b10 >> l) & 1u) * w10) +
+                     float((b01 >> l) & 1u) * w01) +
+                    float((b11 >> l) & 1u) * w11;
+    s.vis[l][q] = v;
+    active |= std::uint32_t(v != 0.0f) << l;
+  }
+  const glm::vec3 &I00 = chart.indirect[t00], &I10 = chart.indirect[t10];
+  const glm::vec3 &I01 = chart.indirect[t01], &I11 = chart.indirect[t11];
+  for (int c = 0; c < 3; ++c)
+    s.indirect[c][q] = ((I00[c] * w00 + I10[c] * w10) + I01[c] * w01) + I11[c] * w11;
+  s.active[q] = active;
+}
+
+// Lights l < n_baked with a non-zero light factor: the active mask of every pixel of a batch
+// without a chart.
+inline std::uint32_t factor_active(const DrawBatch& batch, int n_baked) {
+  std::uint32_t active = 0;
+  for (int l = 0; l < n_baked; ++l) active |= std::uint32_t(batch.light_factor[l] != 0.0f) << l;
+  return active;
+}
+
+// Queued pixels of batches without a chart carry only their batch (their V and E are the
+// batch's); this writes those values into the rows of pixels [q0, q1) for the loops that read
+// them per pixel.
+inline void fill_factor_rows(const DrawList& list, int n_baked, int q0, int q1, TileScratch& s) {
+  for (int q = q0; q < q1; ++q) {
+    const DrawBatch& batch = list.batches[s.batch[q]];
+    if (batch.chart >= 0) continue;
+    for (int l = 0; l < n_baked; ++l) s.vis[l][q] = batch.light_factor[l];
     for (int c = 0; c < 3; ++c) s.indirect[c][q] = batch.indirect[c];
   }
-  s.active[q] = active;
 }
 
 // The light loop of docs/shading.md for queued pixel q (world position p, unit normal n facing
@@ -164,6 +176,7 @@ template <bool kByProducts>
                                                        int count, const std::uint32_t* shadowed) {
   const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
   const std::size_t n_lights = list.lights.size();
+  const int n_baked = int(std::min<std::size_t>(n_lights, kMaxBakedLights));
   const float* px = s.sh[0];
   const float* py = s.sh[1];
   const float* pz = s.sh[2];
@@ -176,17 +189,33 @@ template <bool kByProducts>
                  Pz = _mm256_loadu_ps(pz + k);
     const __m256 Nx = _mm256_loadu_ps(nx + k), Ny = _mm256_loadu_ps(ny + k),
                  Nz = _mm256_loadu_ps(nz + k);
-    __m256 fr = _mm256_add_ps(_mm256_set1_ps(list.ambient.x), _mm256_loadu_ps(s.indirect[0] + k));
-    __m256 fg = _mm256_add_ps(_mm256_set1_ps(list.ambient.y), _mm256_loadu_ps(s.indirect[1] + k));
-    __m256 fb = _mm256_add_ps(_mm256_set1_ps(list.ambient.z), _mm256_loadu_ps(s.indirect[2] + k));
+    // Eight pixels of one batch without a chart (the common case) share its V and E, which are
+    // then broadcast; otherwise the rows hold them per pixel.
+    const DrawBatch& b0 = list.batches[s.batch[k]];
+    bool uniform = b0.chart < 0;
+    for (int i = 1; i < 8; ++i) uniform &= s.batch[k + i] == s.batch[k];
+    if (!uniform) fill_factor_rows(list, n_baked, k, k + 8, s);
+    const __m256 Er = uniform ? _mm256_set1_ps(b0.indirect.x) : _mm256_loadu_ps(s.indirect[0] + k);
+    const __m256 Eg = uniform ? _mm256_set1_ps(b0.indirect.y) : _mm256_loadu_ps(s.indirect[1] + k);
+    const __m256 Eb = uniform ? _mm256_set1_ps(b0.indirect.z) : _mm256_loadu_ps(s.indirect[2] + k);
+    __m256 fr = _mm256_add_ps(_mm256_set1_ps(list.ambient.x), Er);
+    __m256 fg = _mm256_add_ps(_mm256_set1_ps(list.ambient.y), Eg);
+    __m256 fb = _mm256_add_ps(_mm256_set1_ps(list.ambient.z), Eb);
     __m256 r = fr, g = fg, b = fb;
     __m256i lost = _mm256_setzero_si256();
     const __m256i bits = shadowed != nullptr
                              ? _mm256_loadu_si256(reinterpret_cast<const __m256i*>(shadowed + k))
                              : _mm256_setzero_si256();
     const __m256i act = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.active + k));
-    std::uint32_t any_active = 0;
-    for (int i = 0; i < 8; ++i) any_active |= s.active[k + i];
+    // Lights some lane needs; lights every lane needs and none has in its shadow add
+    // without blends (the same sums: every lane takes the addition).
+    std::uint32_t any_active = 0, all_active = ~0u, any_shadowed = 0;
+    for (int i = 0; i < 8; ++i) {
+      any_active |= s.active[k + i];
+      all_active &= s.active[k + i];
+      if (shadowed != nullptr) any_shadowed |= shadowed[k + i];
+    }
+    const std::uint32_t plain = all_active & ~any_shadowed;
     for (std::size_t li = 0; li < n_lights; ++li) {
       const bool baked = li < std::size_t(kMaxBakedLights);
       if (baked && ((any_active >> li) & 1u) == 0) continue;
@@ -209,12 +238,14 @@ template <bool kByProducts>
       const __m256 r2 = _mm256_mul_ps(d2, _mm256_set1_ps(l.inv_radius2));
       const __m256 f = _mm256_max_ps(_mm256_sub_ps(one, _mm256_mul_ps(r2, r2)), zero);
       __m256 q = _mm256_mul_ps(_mm256_div_ps(cosine, denom), _mm256_mul_ps(f, f));
-      q = _mm256_mul_ps(q, baked ? _mm256_loadu_ps(s.vis[li] + k) : one);
+      q = _mm256_mul_ps(q, !baked    ? one
+                           : uniform ? _mm256_set1_ps(b0.light_factor[li])
+                                     : _mm256_loadu_ps(s.vis[li] + k));
       const __m256 cr = _mm256_mul_ps(_mm256_set1_ps(l.intensity.x), q);
       const __m256 cg = _mm256_mul_ps(_mm256_set1_ps(l.intensity.y), q);
       const __m256 cb = _mm256_mul_ps(_mm256_set1_ps(l.intensity.z), q);
       const __m256 r1 = _mm256_add_ps(r, cr), g1 = _mm256_add_ps(g, cg), b1 = _mm256_add_ps(b, cb);
-      if (baked) {
+      if (baked && ((plain >> li) & 1u) == 0) {
         // on: lanes with V != 0; off: lanes in the light's shadow (irr keeps the old sums).
         const __m256i bit = _mm256_set1_epi32(int(1u << li));
         const __m256i on_i = _mm256_cmpeq_epi32(_mm256_and_si256(act, bit), bit);
@@ -235,7 +266,7 @@ template <bool kByProducts>
               _mm256_and_si256(_mm256_and_si256(on_i, off_i), _mm256_castps_si256(pos));
           lost = _mm256_or_si256(lost, _mm256_and_si256(hit, bit));
         }
-      } else {
+      } else {  // every lane adds (lights from kMaxBakedLights on are never masked)
         r = r1;
         g = g1;
         b = b1;
@@ -576,39 +607,61 @@ template <bool kCoverage, bool kAvx2>
       if (shadows && f.shadow_out != nullptr) f.shadow_out->at(px, oy) = std::uint16_t(shadowed);
       if (want_inst) out.instance.at(px, oy) = batch.instance_id;
       if (want_obj) out.object.at(px, oy) = batch.object_id;
-      const bool shade = want_rgb || (by_products != nullptr && shadowed != 0);
-      if (!shade && !want_depth) continue;
-      const float fx = float(px), fy = float(py);
-      // gl_FragCoord.w is the interpolated 1/w; llvmpipe divides once and multiplies every
-      // perspective attribute by the quotient.
-      const float inv = 1.0f / eval_plane(t.oow, fx, fy);
       if (want_depth) {
+        // gl_FragCoord.w is the interpolated 1/w: metric depth is its reciprocal.
         out.window_depth.at(px, oy) = s.z[ly * kTileSize + lx];
-        out.depth.at(px, oy) = inv;
+        out.depth.at(px, oy) = 1.0f / eval_plane(t.oow, float(px), float(py));
       }
-      if (shade) {
-        const ShadePlanes& sp = ch.shade[t.shade];
-        float attr[kNumAttribs];
-        for (int k = 0; k < kNumAttribs; ++k) attr[k] = eval_plane(sp.attr[k], fx, fy) * inv;
-        float n[3];
-        surface_normal(attr, t.front, n);
+      if (want_rgb || (by_products != nullptr && shadowed != 0)) {
+        // Queued; its attributes are evaluated below, in a loop of their own so that this
+        // one (all a depth or id frame does) stays small.
         const int q = n_shade++;
-        s.sh[0][q] = attr[0];
-        s.sh[1][q] = attr[1];
-        s.sh[2][q] = attr[2];
-        s.sh[3][q] = n[0];
-        s.sh[4][q] = n[1];
-        s.sh[5][q] = n[2];
-        s.sh[6][q] = attr[6];
-        s.sh[7][q] = attr[7];
-        baked_light(list, batch, &attr[8], n_baked, s, q);
-        s.material[q] = std::uint32_t(batch.material);
+        s.local[q] = std::uint32_t(ly * kTileSize + lx);
         s.shadowed[q] = shadowed;
         s.pixel[q] = std::uint32_t(oy) * std::uint32_t(W) + std::uint32_t(px);
       }
     }
   }
   if (n_shade == 0) return;
+  std::uint32_t factor_batch = kNoShade, factor_mask = 0;  // active mask of the last batch
+  for (int q = 0; q < n_shade; ++q) {
+    const int i = int(s.local[q]);
+    const int px = px0 + (i & (kTileSize - 1)), py = py0 + (i >> kTileOrder);
+    const std::uint32_t id = s.id[i];
+    const SetupChunk& ch = chunks[id >> kChunkShift];
+    const SetupTri& t = ch.tris[id & (kMaxChunkTris - 1)];
+    const DrawBatch& batch = list.batches[t.batch];
+    const float fx = float(px), fy = float(py);
+    // llvmpipe divides once and multiplies every perspective attribute by the quotient (the
+    // same float as the metric depth above).
+    const float inv = 1.0f / eval_plane(t.oow, fx, fy);
+    const ShadePlanes& sp = ch.shade[t.shade];
+    // The lightmap coordinate (attributes 8, 9) is read only for batches with a chart.
+    float attr[kNumAttribs];
+    const int n_attr = batch.chart >= 0 ? kNumAttribs : 8;
+    for (int k = 0; k < n_attr; ++k) attr[k] = eval_plane(sp.attr[k], fx, fy) * inv;
+    float n[3];
+    surface_normal(attr, t.front, n);
+    s.sh[0][q] = attr[0];
+    s.sh[1][q] = attr[1];
+    s.sh[2][q] = attr[2];
+    s.sh[3][q] = n[0];
+    s.sh[4][q] = n[1];
+    s.sh[5][q] = n[2];
+    s.sh[6][q] = attr[6];
+    s.sh[7][q] = attr[7];
+    if (batch.chart >= 0) {
+      chart_light(list, batch, &attr[8], n_baked, s, q);
+    } else {
+      if (t.batch != factor_batch) {
+        factor_batch = t.batch;
+        factor_mask = factor_active(batch, n_baked);
+      }
+      s.active[q] = factor_mask;
+    }
+    s.batch[q] = t.batch;
+    s.material[q] = std::uint32_t(batch.material);
+  }
   int done = 0;
 #if SYNMOV_X86_KERNELS
   if constexpr (kAvx2) {
@@ -617,6 +670,7 @@ template <bool kCoverage, bool kAvx2>
                                   : irradiance_avx2<false>(list, s, n_shade, sh);
   }
 #endif
+  fill_factor_rows(list, n_baked, done, n_shade, s);
   for (int q = done; q < n_shade; ++q) {
     const float p[3] = {s.sh[0][q], s.sh[1][q], s.sh[2][q]};
     const float n[3] = {s.sh[3][q], s.sh[4][q], s.sh[5][q]};
