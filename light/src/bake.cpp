@@ -88,6 +88,32 @@ std::vector<glm::dvec3> texel_points(const ChartFrame& f, const LightmapChart& c
   return pts;
 }
 
+// Whether a texel's lifted surface point lies inside a solid (under a wall, where floors and
+// ceilings run to the wall's centre line; in a junction of wall pieces; under a pedestal).
+// The static solids are closed and wound outwards and the room shells face into the rooms, so
+// from open space every first hit is a front face; the point is enclosed when the first hit of
+// any of the probes n, +u, -u, +v, -v (up to kMaxRayDistance) is a back face (the hit
+// triangle's winding normal along the ray). Faces coincide inside junctions (a wall's end cap
+// on the inner face of the wall it abuts, a ceiling on a wall's top), so a single probe may see
+// either one of a coincident pair; the in-plane probes leave through the solid's side faces.
+// Such a point is seen by no light and no camera: its texel gets no visible bit and no
+// indirect. Otherwise its bounce rays would run inside the solid and reach the hidden parts of
+// faces that pass into the junction, whose nearest texels are lit in a neighbouring room.
+bool enclosed(const RayScene& rays, const ChartFrame& f, glm::dvec3 lifted) {
+  const glm::dvec3 probes[5] = {f.n, f.u, -f.u, f.v, -f.v};
+  for (const glm::dvec3& d : probes) {
+    const auto hit = rays.intersect(lifted, d, kMaxRayDistance);
+    if (!hit) continue;
+    const glm::dvec3 a = rays.vertex(hit->triangle, 0), b = rays.vertex(hit->triangle, 1),
+                     c = rays.vertex(hit->triangle, 2);
+    const glm::dvec3 e1 = b - a, e2 = c - a;
+    const glm::dvec3 w(e1.y * e2.z - e1.z * e2.y, e1.z * e2.x - e1.x * e2.z,
+                       e1.x * e2.y - e1.y * e2.x);
+    if ((w.x * d.x + w.y * d.y) + w.z * d.z > 0) return true;
+  }
+  return false;
+}
+
 struct Row {
   int chart, j;
 };
@@ -134,6 +160,23 @@ StaticGeometry bake_static_light(const Scene& scene, const StaticGeometry& stati
   for (std::size_t c = 0; c < nc; ++c)
     for (int j = 0; j < g.charts[c].height; ++j) rows.push_back({int(c), j});
 
+  // Texels whose points lie inside a solid: no visible bit, no indirect (see enclosed()).
+  std::vector<std::vector<char>> inside(nc);
+  for (std::size_t c = 0; c < nc; ++c) inside[c].assign(points[c].size(), 0);
+  parallel_for(
+      options.threads, rows.size(),
+      [&](std::size_t b, std::size_t e, int) {
+        for (std::size_t r = b; r < e; ++r) {
+          const int c = rows[r].chart;
+          const ChartFrame& f = layout.frames[c];
+          for (int i = 0; i < g.charts[c].width; ++i) {
+            const std::size_t k = std::size_t(rows[r].j) * g.charts[c].width + i;
+            inside[c][k] = enclosed(rays, f, points[c][k] + f.n * kSurfaceOffset) ? 1 : 0;
+          }
+        }
+      },
+      1);
+
   // Pass 1: visibility of lights 0..15.
   parallel_for(
       options.threads, rows.size(),
@@ -146,9 +189,10 @@ StaticGeometry bake_static_light(const Scene& scene, const StaticGeometry& stati
             const std::size_t k = std::size_t(rows[r].j) * ch.width + i;
             const glm::dvec3 p = points[c][k], lifted = p + n * kSurfaceOffset;
             std::uint16_t bits = 0;
-            for (int l = 0; l < baked; ++l)
-              if (within_radius(lights[l], p) && !rays.occluded(lifted, lights[l].position))
-                bits = std::uint16_t(bits | (1u << l));
+            if (!inside[c][k])
+              for (int l = 0; l < baked; ++l)
+                if (within_radius(lights[l], p) && !rays.occluded(lifted, lights[l].position))
+                  bits = std::uint16_t(bits | (1u << l));
             ch.visible[k] = bits;
           }
         }
@@ -201,6 +245,7 @@ StaticGeometry bake_static_light(const Scene& scene, const StaticGeometry& stati
             const ChartFrame& f = layout.frames[c];
             for (int i = 0; i < ch.width; ++i) {
               const std::size_t k = std::size_t(rows[r].j) * ch.width + i;
+              if (inside[c][k]) continue;  // indirect stays 0
               const glm::dvec3 o = points[c][k] + f.n * kSurfaceOffset;
               RandomStream rs(kBakeSeed, (std::uint64_t(c) << 32) | std::uint64_t(k),
                               kLightBounceStream);

@@ -5,4 +5,3 @@ synmov_test(light_tests
   DEPS synmov::light synmov_test_support
   LABELS light)
 target_sources(light_tests PRIVATE light_test_main.cpp)
-target_sources(light_tests PRIVATE dbg_test.cpp)

@@ -44,6 +44,30 @@ Scene two_rooms() {
   return s;
 }
 
+// The two rooms of the light-leak report: no door between them (x = 6 is a solid wall 0.2 m
+// thick), a door out of the west room ("lit"), a lamp in it 0.4 m from the shared wall and
+// 0.2 m under the ceiling, no ambient, no exhibits.
+Scene sealed_pair() {
+  Scene s;
+  s.name = "sealed";
+  s.ambient = glm::vec3(0.0f);
+  s.plan.wall_height = 3.0;
+  s.plan.wall_thickness = 0.2;
+  s.plan.rooms.push_back(room("lit", {{0, 0}, {6, 0}, {6, 5}, {0, 5}}));
+  s.plan.rooms.push_back(room("sealed", {{6, 0}, {12, 0}, {12, 5}, {6, 5}}));
+  Door d;
+  d.id = "out";
+  d.at = {3.0, 0.0};
+  d.width = 1.2;
+  d.height = 2.2;
+  s.plan.doors.push_back(d);
+  PointLight l = lamp({5.5, 2.5, 2.8}, 30.0);
+  l.intensity = glm::vec3(3.0f);
+  l.quadratic = 0.02f;
+  s.lights.push_back(l);
+  return s;
+}
+
 // One 12 x 5 m room, a lamp of radius 4 m near its west end.
 Scene long_room() {
   Scene s;
@@ -168,6 +192,72 @@ TEST_SUITE("light") {
     }
     CHECK(sealed >= 5);  // floor, ceiling, inner wall faces
     CHECK(lit_visible == 1);
+  }
+
+  TEST_CASE("sealed room: no texel of its floor, ceiling or inner wall faces is lit") {
+    // Floors and ceilings run to the walls' centre lines and the inner faces of the south and
+    // north walls run into the shared wall, so the first texel column of those charts lies
+    // inside the shared wall; bounce rays from there used to reach the hidden ends of the lit
+    // room's wall faces in the junction and carry their lit texels into the sealed room.
+    const Scene s = sealed_pair();
+    const StaticGeometry statics = build_static_geometry(s);
+    // The sealed room's open interior: x in [6.1, 11.9], y in [0.1, 4.9], z in [0, 3]. A chart
+    // bounds it when all its vertices lie on one face plane of that box, its winding normal
+    // points into the box and its extent overlaps the face with positive area. Returns the
+    // face (-x, +x, -y, +y, -z, +z sides of the box: 0..5) or -1.
+    const glm::dvec3 lo(6.1, 0.1, 0.0), hi(11.9, 4.9, 3.0);
+    auto sealed_room_face = [&](const Mesh& m) {
+      if (m.indices.size() < 3) return -1;
+      const glm::dvec3 a(m.positions[m.indices[0]]), b(m.positions[m.indices[1]]),
+          c(m.positions[m.indices[2]]);
+      const glm::dvec3 n = glm::normalize(glm::cross(b - a, c - a));
+      for (int axis = 0; axis < 3; ++axis) {
+        if (std::abs(std::abs(n[axis]) - 1.0) > 1e-6) continue;
+        const double plane = n[axis] > 0 ? lo[axis] : hi[axis];
+        glm::dvec3 mlo(1e30), mhi(-1e30);
+        for (const glm::vec3& p : m.positions) {
+          if (std::abs(double(p[axis]) - plane) > 1e-4) return -1;
+          mlo = glm::min(mlo, glm::dvec3(p));
+          mhi = glm::max(mhi, glm::dvec3(p));
+        }
+        for (int o = 0; o < 3; ++o)
+          if (o != axis && !(std::min(mhi[o], hi[o]) - std::max(mlo[o], lo[o]) > 1e-3))
+            return -1;
+        return 2 * axis + (n[axis] > 0 ? 0 : 1);
+      }
+      return -1;
+    };
+    for (int threads : {1, 2}) {
+      CAPTURE(threads);
+      BakeOptions o;
+      o.threads = threads;
+      const StaticGeometry g = bake_static_light(s, statics, o);
+      int faces[6] = {0, 0, 0, 0, 0, 0};  // -x, +x, -y, +y, -z, +z sides of the box
+      bool lit_floor = false, lit_bounce = false;
+      for (const Mesh& m : g.meshes) {
+        const LightmapChart& c = g.charts[std::size_t(m.chart)];
+        if (m.name == "room/lit/floor") {
+          lit_floor = c.any_visible == 1;
+          for (const glm::vec3& e : c.indirect) lit_bounce = lit_bounce || e.x > 0;
+        }
+        const int side = sealed_room_face(m);
+        if (side < 0) continue;
+        CAPTURE(m.name);
+        CAPTURE(m.chart);
+        ++faces[side];
+        int lit = 0, bounced = 0;
+        for (std::size_t k = 0; k < c.visible.size(); ++k) {
+          lit += c.visible[k] != 0;
+          bounced += c.indirect[k] != glm::vec3(0.0f);
+        }
+        CHECK(lit == 0);
+        CHECK(bounced == 0);
+        CHECK(c.any_visible == 0);
+      }
+      for (int f = 0; f < 6; ++f) CHECK(faces[f] >= 1);  // floor, ceiling and four walls found
+      CHECK(lit_floor);
+      CHECK(lit_bounce);
+    }
   }
 
   TEST_CASE("a pedestal casts a static shadow on the floor") {

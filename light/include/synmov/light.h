@@ -52,7 +52,7 @@ inline constexpr double kSurfaceOffset = 1.0e-3;
 /// Bounce rays (and the downward probe of light_mesh) end at this distance, metres.
 inline constexpr double kMaxRayDistance = 1.0e5;
 /// Bumped whenever a change of the bake changes its output: part of the cache key.
-inline constexpr std::uint32_t kBakeFormatVersion = 1;
+inline constexpr std::uint32_t kBakeFormatVersion = 2;
 /// Key of the per-texel bounce-sample streams (RandomStream(kBakeSeed, texel, stream)): the
 /// bake depends on the geometry and the lights, not on the scene seed.
 inline constexpr std::uint64_t kBakeSeed = 0x6c696768746d6170ull;  // "lightmap"
