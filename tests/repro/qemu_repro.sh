@@ -22,7 +22,7 @@ CPU_BASELINE=${SYNMOV_REPRO_CPU_BASELINE:-Nehalem}  # SSE4.2, no AVX, no FMA
 CPU_AVX2=${SYNMOV_REPRO_CPU_AVX2:-Haswell}          # AVX2 + FMA3 (TCG emulates both since 7.2)
 FRAMES=100:102  # people are in view of three of the four cameras, and cast shadows
 RENDER_ARGS=(render --frames "$FRAMES" --channels "rgb,depth,instance,object,shadow,labels"
-             --size 160x120 --threads 2 --quiet)
+             --size 160x120 --threads 2 --quiet --bake-cache "")  # every run bakes its own light
 SIM_ARGS=(simulate --duration 20)
 # Symbols of the two tile kernels (raster/src/tile.cpp), as qemu's in_asm log names them.
 SYM_AVX2=_ZN6synmov6raster12_GLOBAL__N_18tile_fma

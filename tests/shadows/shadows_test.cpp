@@ -242,9 +242,10 @@ TEST_SUITE("shadows") {
 
   TEST_CASE("a light the camera cannot see the effect of does no shadow work") {
     auto s = floor_scene();
-    // Far behind the camera with strong attenuation: its reach ends long before the view.
+    // Far behind the camera with a 20 m radius: its light ends long before the view.
     PointLight far = light({0.0, -200.0, 3.0}, glm::vec3(1.0f));
     far.quadratic = 4.0f;
+    far.radius = 20.0;
     s->scene.lights.push_back(far);
     s->casters.push_back(box_mesh("near_far_light", {-0.5, -200.5, 0.0}, {0.5, -199.5, 1.0}, 1));
     // And a caster behind the camera whose volume points away from the view.
@@ -490,8 +491,9 @@ TEST_SUITE("shadows") {
     auto sw = make_software_renderer();
     for (int variant = 0; variant < 3; ++variant) {
       auto s = floor_scene(200, 150);
-      s->scene.lights.push_back(light({-2.0, 0.0, 5.0}, glm::vec3(20.0f, 5.0f, 5.0f)));
-      s->scene.lights.push_back(light({2.0, 1.0, 4.0}, glm::vec3(5.0f, 20.0f, 5.0f)));
+      // Lights dim enough that the floor does not saturate: a shadow there is visibly darker.
+      s->scene.lights.push_back(light({-2.0, 0.0, 5.0}, glm::vec3(4.0f, 1.0f, 1.0f)));
+      s->scene.lights.push_back(light({2.0, 1.0, 4.0}, glm::vec3(1.0f, 4.0f, 1.0f)));
       s->casters.push_back(box_mesh("a", {-0.4, -0.4, 1.0}, {0.4, 0.4, 1.8}, 1));
       s->casters.push_back(box_mesh("b", {1.0, -1.0, 0.0}, {1.5, -0.5, 2.0}, 2));
       if (variant == 1) s->camera.look_at({0, -1, 1.2}, {0, 3, 0});  // inside a volume
