@@ -28,8 +28,11 @@ constexpr std::size_t kHexLen = 64;
 
 template <class T>
 void put(std::vector<std::uint8_t>& b, const T& v) {
-  const auto* p = reinterpret_cast<const std::uint8_t*>(&v);
-  b.insert(b.end(), p, p + sizeof(T));
+  // resize + memcpy rather than insert: g++ 12 warns (-Wstringop-overflow) on a range insert
+  // of a few bytes into a vector it cannot size.
+  const std::size_t at = b.size();
+  b.resize(at + sizeof(T));
+  std::memcpy(b.data() + at, &v, sizeof(T));
 }
 template <class T>
 void put_span(std::vector<std::uint8_t>& b, const T* v, std::size_t n) {

@@ -131,9 +131,10 @@ TEST_SUITE("world") {
                   synmov::kChannelShadow;
     ro.threads = 2;
     long labelled = 0, labelled_dark = 0, dark = 0, dark_labelled = 0, violations = 0;
-    for (const char* id : {"cam_entrance", "cam_modern"}) {
-      const synmov::Camera cam = world.scene().find_camera(id)->resized(320, 240);
-      const synmov::FrameContent people = world.people_at(800);
+    for (int frame : {800, 2300})
+    for (const synmov::Camera& full : world.scene().cameras) {
+      const synmov::Camera cam = full.resized(320, 240);
+      const synmov::FrameContent people = world.people_at(frame);
       const synmov::FrameBuffers with = world.render(*r, people, cam, ro);
       synmov::FrameContent nobody = people;
       nobody.dynamic.clear();

@@ -85,12 +85,15 @@ DrawList make_draw_list(const Scene& scene, const StaticGeometry& statics,
 /// the vertex, index or batch.
 void validate_draw_list(const DrawList& list);
 
-// Shading (the same definition in both backends; docs/shading.md)
+// Shading (the same definition in both backends; docs/shading.md has the operation order)
 //
-// colour = albedo * texture * (ambient + sum_l contribution_l), clamped to [0, 1], then sRGB.
-// contribution_l = intensity_l * max(0, dot(n, L)) / (c + l d + q d^2), L = unit vector from the
-// surface point to the light, d its distance; n is flipped to face the camera when it faces
-// away (two-sided lighting). All in float, evaluated per pixel from perspective-correct
-// interpolated world position and normal (normal renormalised).
+// colour = albedo * texture * (ambient + E + sum_l contribution_l), clamped to [0, 1], then sRGB.
+// contribution_l = intensity_l * max(0, dot(n, L)) / (c + l d + q d^2) * window_l(d) * V_l,
+// window_l = (max(0, 1 - (d^2 / radius_l^2)^2))^2, L = unit vector from the surface point to the
+// light, d its distance; n is flipped to face the camera when it faces away (two-sided
+// lighting). V_l (static visibility, [0, 1]) and E (indirect irradiance) are the bilinear
+// lightmap of the batch's chart, or the batch's light_factor and indirect. Lights whose stencil
+// shadow covers the pixel are left out (subtractive shadows). All in float, per pixel, from
+// perspective-correct interpolated world position, normal and lightmap coordinate.
 
 }  // namespace synmov
