@@ -156,6 +156,7 @@ std::string write_cache(const std::filesystem::path& dir, const std::filesystem:
 std::string bake_cache_key(const Scene& scene, const StaticGeometry& statics,
                            const BakeOptions& options) {
   std::vector<std::uint8_t> b;
+  b.reserve(1 << 16);  // also keeps g++ 12 from false -Wstringop-overflow warnings below
   put_str(b, "synmov static light bake");
   put(b, kBakeFormatVersion);
   // The constants the result depends on, so that changing one changes the key.
