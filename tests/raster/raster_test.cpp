@@ -3,6 +3,8 @@
 // depth order and 24-bit depth values, requested channels only, thread-count independence.
 #include <doctest/doctest.h>
 
+#include "test_meshes.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -77,24 +79,7 @@ void linear_sum_bounds(const Image<std::uint8_t>& rgb, std::size_t i, double& lo
 
 // A closed box (4 vertices per face), counter-clockwise seen from outside.
 synmov::Mesh box(glm::dvec3 lo, glm::dvec3 hi, std::uint16_t instance) {
-  synmov::Mesh m;
-  m.name = "box";
-  m.instance_id = instance;
-  const glm::dvec3 c[8] = {{lo.x, lo.y, lo.z}, {hi.x, lo.y, lo.z}, {hi.x, hi.y, lo.z},
-                           {lo.x, hi.y, lo.z}, {lo.x, lo.y, hi.z}, {hi.x, lo.y, hi.z},
-                           {hi.x, hi.y, hi.z}, {lo.x, hi.y, hi.z}};
-  const int faces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
-                           {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
-  for (const auto& f : faces) {
-    const glm::dvec3 n = glm::normalize(glm::cross(c[f[1]] - c[f[0]], c[f[2]] - c[f[0]]));
-    const std::uint32_t base = std::uint32_t(m.positions.size());
-    for (int k = 0; k < 4; ++k) {
-      m.positions.push_back(glm::vec3(c[f[k]]));
-      m.normals.push_back(glm::vec3(n));
-    }
-    for (std::uint32_t k : {0u, 1u, 2u, 0u, 2u, 3u}) m.indices.push_back(base + k);
-  }
-  return m;
+  return synmov::test::box_mesh("box", lo, hi, instance);
 }
 
 }  // namespace

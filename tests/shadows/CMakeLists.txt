@@ -1,4 +1,4 @@
-set(shadows_deps synmov::raster synmov::lib)
+set(shadows_deps synmov_test_support synmov::raster synmov::lib)
 set(shadows_defs "")
 if(TARGET synmov_gl_backend)
   list(APPEND shadows_deps synmov::gl_backend)

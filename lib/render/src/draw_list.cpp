@@ -16,20 +16,10 @@ bool finite3(const glm::vec3& v) {
 // True when the axis-aligned box [lo, hi] lies wholly outside one frustum plane of the camera.
 // Only a conservative test: meshes that pass may still be invisible; the rasterizer clips.
 bool box_outside_frustum(const Camera& cam, const glm::dvec3& lo, const glm::dvec3& hi) {
-  const glm::dmat4 M = cam.clip_from_world();
-  int outside_mask = 0x1f;  // planes: x>=-w, x<=w, y>=-w, y<=w, z>=0 (far plane at infinity)
-  for (int i = 0; i < 8; ++i) {
-    const glm::dvec3 p{(i & 1) ? hi.x : lo.x, (i & 2) ? hi.y : lo.y, (i & 4) ? hi.z : lo.z};
-    const glm::dvec4 c = M * glm::dvec4(p, 1.0);
-    int out = 0;
-    if (c.x < -c.w) out |= 1;
-    if (c.x > c.w) out |= 2;
-    if (c.y < -c.w) out |= 4;
-    if (c.y > c.w) out |= 8;
-    if (c.z < 0.0) out |= 16;
-    outside_mask &= out;
-  }
-  return outside_mask != 0;
+  glm::dvec3 corners[8];
+  for (int i = 0; i < 8; ++i)
+    corners[i] = {(i & 1) ? hi.x : lo.x, (i & 2) ? hi.y : lo.y, (i & 4) ? hi.z : lo.z};
+  return points_outside_frustum(cam.clip_from_world(), corners, 8);
 }
 
 void append_mesh(DrawList& list, const Mesh& mesh, const Camera& cam, int material_offset,

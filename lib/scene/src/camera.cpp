@@ -71,4 +71,19 @@ const Camera* Scene::find_camera(std::string_view id) const {
   return nullptr;
 }
 
+bool points_outside_frustum(const glm::dmat4& M, const glm::dvec3* points, int n) {
+  int outside = 0x1f;
+  for (int i = 0; i < n; ++i) {
+    const glm::dvec4 c = M * glm::dvec4(points[i], 1.0);
+    int out = 0;
+    if (c.x < -c.w) out |= 1;
+    if (c.x > c.w) out |= 2;
+    if (c.y < -c.w) out |= 4;
+    if (c.y > c.w) out |= 8;
+    if (c.z < 0.0) out |= 16;
+    outside &= out;
+  }
+  return outside != 0;
+}
+
 }  // namespace synmov

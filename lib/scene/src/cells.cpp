@@ -22,23 +22,6 @@ double near_plane_reach(const Camera& cam) {
   return cam.near * std::sqrt(1.0 + hx * hx + hy * hy);
 }
 
-// True when every point lies outside one plane of the frustum (x >= -w, x <= w, y >= -w,
-// y <= w, z >= 0; the far plane is at infinity).
-bool outside_frustum(const glm::dmat4& M, const glm::dvec3* p, int n) {
-  int outside = 0x1f;
-  for (int i = 0; i < n; ++i) {
-    const glm::dvec4 c = M * glm::dvec4(p[i], 1.0);
-    int out = 0;
-    if (c.x < -c.w) out |= 1;
-    if (c.x > c.w) out |= 2;
-    if (c.y < -c.w) out |= 4;
-    if (c.y > c.w) out |= 8;
-    if (c.z < 0.0) out |= 16;
-    outside &= out;
-  }
-  return outside != 0;
-}
-
 // The room whose interior holds the camera with its whole near plane, or -1.
 int camera_room(const Scene& scene, const Camera& cam) {
   const glm::dvec3 c = cam.centre();
@@ -165,7 +148,7 @@ std::vector<std::uint8_t> visible_rooms(const Scene& scene, const PlanLayout& la
     const glm::dvec2 at = scene.plan.doors[d].at, h = o.u * (0.5 * o.width);
     const glm::dvec3 corners[4] = {{at - h, 0.0}, {at + h, 0.0}, {at + h, o.height},
                                    {at - h, o.height}};
-    portal_open[d] = !outside_frustum(M, corners, 4);
+    portal_open[d] = !points_outside_frustum(M, corners, 4);
     if (portal_open[d]) rects[d] = door_rect(M, corners);
   }
   PortalWalk w{layout, portal_open, rects, seen, std::vector<std::uint8_t>(n, 0)};

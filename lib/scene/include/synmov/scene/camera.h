@@ -59,4 +59,10 @@ inline constexpr double kLookAtMinDistance = 1e-6;
 /// ... and a view direction whose angle to +z has a sine below this, 1.
 inline constexpr double kLookAtMinSine = 1e-6;
 
+/// True when all `n` world points lie outside one plane of the view frustum of
+/// `clip_from_world` (x >= -w, x <= w, y >= -w, y <= w, z >= 0; the far plane is at infinity):
+/// then nothing they bound can be seen. A conservative test: points that pass may still be
+/// invisible.
+bool points_outside_frustum(const glm::dmat4& clip_from_world, const glm::dvec3* points, int n);
+
 }  // namespace synmov
