@@ -8,3 +8,7 @@ foreach(module lib raster gl_backend shadows fields characters crowd light)
     add_subdirectory(${module})
   endif()
 endforeach()
+# world/: culling in the museum with people (needs the software renderer too).
+if(TARGET synmov_world AND TARGET synmov_raster AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/world/CMakeLists.txt)
+  add_subdirectory(world)
+endif()

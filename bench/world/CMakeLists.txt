@@ -1,0 +1,7 @@
+# World benchmark: what culling (cells and portals, shadow-volume skips) saves in the museum
+# with people, and a check that culled frames equal unculled ones on every channel.
+if(TARGET synmov_raster)
+  add_executable(world_bench world_bench.cpp)
+  target_link_libraries(world_bench PRIVATE synmov::world synmov::raster synmov::lib
+                        synmov_bench_harness synmov_compile_options)
+endif()
