@@ -551,10 +551,11 @@ int cmd_cull(const Options& o, json& report) {
       const auto rooms = culled.visible_rooms(cam);
       int n_rooms = 0;
       for (auto v : rooms) n_rooms += v;
-      std::printf("[cull] frame %5d %-16s rooms %d/%zu triangles %7zu/%7zu volume tris %7lld/%7lld %s\n",
-                  frame, cam.id.c_str(), n_rooms, rooms.size(), la.indices.size() / 3,
-                  lb.indices.size() / 3, (long long)va.stats.volume_triangles,
-                  (long long)vb.stats.volume_triangles, differ.empty() ? "PASS" : "FAIL");
+      std::printf(
+          "[cull] frame %5d %-16s rooms %d/%zu triangles %7zu/%7zu volume tris %7lld/%7lld %s\n",
+          frame, cam.id.c_str(), n_rooms, rooms.size(), la.indices.size() / 3,
+          lb.indices.size() / 3, (long long)va.stats.volume_triangles,
+          (long long)vb.stats.volume_triangles, differ.empty() ? "PASS" : "FAIL");
       for (const std::string& k : differ) std::printf("[cull]   channel %s differs\n", k.c_str());
       failures += differ.empty() ? 0 : 1;
       report["cull"].push_back({{"frame", frame},

@@ -3,9 +3,9 @@
 // sample set, with double sums in a fixed order: the same bytes for any thread count.
 #include <algorithm>
 #include <cmath>
-#include <string>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 
 #include "light_internal.h"
 
@@ -257,10 +257,18 @@ StaticGeometry bake_static_light(const Scene& scene, const StaticGeometry& stati
                 const glm::dvec3 d = cosine_direction(f.n, f.u, f.v, a, bb);
                 const auto hit = rays.intersect(o, d, kMaxRayDistance);
                 if (!hit) continue;
-                const glm::dvec3 dh = direct_at_hit(hit->triangle, o + d * hit->distance, hit->normal);
-                if (getenv("DBG") && dh != glm::dvec3(0.0) && (c == 2 || c == 3 || c == 31 || c == 38)) {
+                const glm::dvec3 dh =
+                    direct_at_hit(hit->triangle, o + d * hit->distance, hit->normal);
+                if (getenv("DBG") && dh != glm::dvec3(0.0) &&
+                    (c == 2 || c == 3 || c == 31 || c == 38)) {
                   const glm::dvec3 h = o + d * hit->distance;
-                  fprintf(stderr, "DBG chart %d texel %d,%d p=(%.4f %.4f %.4f) -> hit tri %u mesh %d (%s chart) at (%.5f %.5f %.5f) dist %.4f n=(%g %g %g) E=%g\n", c, i, rows[r].j, points[c][k].x, points[c][k].y, points[c][k].z, hit->triangle, owner_mesh[hit->triangle], g.meshes[owner_mesh[hit->triangle]].name.c_str(), h.x, h.y, h.z, hit->distance, hit->normal.x, hit->normal.y, hit->normal.z, dh.x);
+                  fprintf(stderr,
+                          "DBG chart %d texel %d,%d p=(%.4f %.4f %.4f) -> hit tri %u mesh %d (%s "
+                          "chart) at (%.5f %.5f %.5f) dist %.4f n=(%g %g %g) E=%g\n",
+                          c, i, rows[r].j, points[c][k].x, points[c][k].y, points[c][k].z,
+                          hit->triangle, owner_mesh[hit->triangle],
+                          g.meshes[owner_mesh[hit->triangle]].name.c_str(), h.x, h.y, h.z,
+                          hit->distance, hit->normal.x, hit->normal.y, hit->normal.z, dh.x);
                 }
                 sum += dh;
               }

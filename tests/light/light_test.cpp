@@ -221,8 +221,7 @@ TEST_SUITE("light") {
           mhi = glm::max(mhi, glm::dvec3(p));
         }
         for (int o = 0; o < 3; ++o)
-          if (o != axis && !(std::min(mhi[o], hi[o]) - std::max(mlo[o], lo[o]) > 1e-3))
-            return -1;
+          if (o != axis && !(std::min(mhi[o], hi[o]) - std::max(mlo[o], lo[o]) > 1e-3)) return -1;
         return 2 * axis + (n[axis] > 0 ? 0 : 1);
       }
       return -1;

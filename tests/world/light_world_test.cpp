@@ -41,7 +41,9 @@ synmov::WorldOptions test_world_options(bool cull = true) {
 
 // Linear value range [lo, hi] that an sRGB byte can stand for (the neighbouring bytes' decodes
 // bound it: wider than the exact encode interval, so a check with it never fails on rounding).
-double lin_lo(std::uint8_t b) { return b == 0 ? 0.0 : synmov::srgb8_to_linear(std::uint8_t(b - 1)); }
+double lin_lo(std::uint8_t b) {
+  return b == 0 ? 0.0 : synmov::srgb8_to_linear(std::uint8_t(b - 1));
+}
 double lin_hi(std::uint8_t b) {
   return b == 255 ? 1.0 : synmov::srgb8_to_linear(std::uint8_t(b + 1));
 }
@@ -62,7 +64,8 @@ TEST_SUITE("world") {
       for (int x = 0; x < in.depth.width; ++x) {
         if (!std::isfinite(in.depth.at(x, y))) continue;
         ++drawn;
-        for (int c = 0; c < 3; ++c) lit += in.rgb.pixels[(std::size_t(y) * in.rgb.width + x) * 3 + c] != 0;
+        for (int c = 0; c < 3; ++c)
+          lit += in.rgb.pixels[(std::size_t(y) * in.rgb.width + x) * 3 + c] != 0;
       }
     CHECK(drawn == in.depth.width * in.depth.height);
     CHECK(lit == 0);
@@ -132,41 +135,42 @@ TEST_SUITE("world") {
     ro.threads = 2;
     long labelled = 0, labelled_dark = 0, dark = 0, dark_labelled = 0, violations = 0;
     for (int frame : {800, 2300})
-    for (const synmov::Camera& full : world.scene().cameras) {
-      const synmov::Camera cam = full.resized(320, 240);
-      const synmov::FrameContent people = world.people_at(frame);
-      const synmov::FrameBuffers with = world.render(*r, people, cam, ro);
-      synmov::FrameContent nobody = people;
-      nobody.dynamic.clear();
-      const synmov::FrameBuffers without = world.render(*r, nobody, cam, ro);
-      for (int y = 0; y < cam.height; ++y)
-        for (int x = 0; x < cam.width; ++x) {
-          if (with.instance.at(x, y) != 0) continue;
-          const std::size_t i = (std::size_t(y) * cam.width + x) * 3;
-          double s_lo = 0, s_hi = 0, f_lo = 0, f_hi = 0;
-          for (int c = 0; c < 3; ++c) {
-            s_lo += lin_lo(with.rgb.pixels[i + c]);
-            s_hi += lin_hi(with.rgb.pixels[i + c]);
-            f_lo += lin_lo(without.rgb.pixels[i + c]);
-            f_hi += lin_hi(without.rgb.pixels[i + c]);
+      for (const synmov::Camera& full : world.scene().cameras) {
+        const synmov::Camera cam = full.resized(320, 240);
+        const synmov::FrameContent people = world.people_at(frame);
+        const synmov::FrameBuffers with = world.render(*r, people, cam, ro);
+        synmov::FrameContent nobody = people;
+        nobody.dynamic.clear();
+        const synmov::FrameBuffers without = world.render(*r, nobody, cam, ro);
+        for (int y = 0; y < cam.height; ++y)
+          for (int x = 0; x < cam.width; ++x) {
+            if (with.instance.at(x, y) != 0) continue;
+            const std::size_t i = (std::size_t(y) * cam.width + x) * 3;
+            double s_lo = 0, s_hi = 0, f_lo = 0, f_hi = 0;
+            for (int c = 0; c < 3; ++c) {
+              s_lo += lin_lo(with.rgb.pixels[i + c]);
+              s_hi += lin_hi(with.rgb.pixels[i + c]);
+              f_lo += lin_lo(without.rgb.pixels[i + c]);
+              f_hi += lin_hi(without.rgb.pixels[i + c]);
+            }
+            const bool is50 = with.labels.at(x, y) == 50;
+            // Darker beyond any rounding: even the brightest reading of the shadowed pixel is
+            // below 90 % of the darkest reading of the free one.
+            const bool surely_dark = f_lo > 0 && s_hi < synmov::kShadowKeepShare * f_lo;
+            const bool maybe_dark = s_lo <= synmov::kShadowKeepShare * f_hi;
+            labelled += is50;
+            labelled_dark += is50 && maybe_dark;
+            dark += surely_dark;
+            dark_labelled += surely_dark && is50;
+            if ((is50 && !maybe_dark) || (surely_dark && !is50)) ++violations;
+            // The shadow channel is non-zero exactly where the label is 50 (outside people).
+            if ((with.shadow.at(x, y) != 0) != is50) ++violations;
           }
-          const bool is50 = with.labels.at(x, y) == 50;
-          // Darker beyond any rounding: even the brightest reading of the shadowed pixel is
-          // below 90 % of the darkest reading of the free one.
-          const bool surely_dark = f_lo > 0 && s_hi < synmov::kShadowKeepShare * f_lo;
-          const bool maybe_dark = s_lo <= synmov::kShadowKeepShare * f_hi;
-          labelled += is50;
-          labelled_dark += is50 && maybe_dark;
-          dark += surely_dark;
-          dark_labelled += surely_dark && is50;
-          if ((is50 && !maybe_dark) || (surely_dark && !is50)) ++violations;
-          // The shadow channel is non-zero exactly where the label is 50 (outside people).
-          if ((with.shadow.at(x, y) != 0) != is50) ++violations;
-        }
-    }
-    std::printf("labels vs pixels: %ld labelled 50, %ld of them darker by >= 10 %%; %ld pixels "
-                "surely darker by > 10 %%, %ld of them labelled 50\n",
-                labelled, labelled_dark, dark, dark_labelled);
+      }
+    std::printf(
+        "labels vs pixels: %ld labelled 50, %ld of them darker by >= 10 %%; %ld pixels "
+        "surely darker by > 10 %%, %ld of them labelled 50\n",
+        labelled, labelled_dark, dark, dark_labelled);
     CHECK(labelled > 100);
     CHECK(violations == 0);
     CHECK(labelled_dark == labelled);

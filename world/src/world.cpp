@@ -46,7 +46,9 @@ struct World::Light {
 };
 
 World::World(const Scene& scene, WorldOptions options)
-    : scene_(scene), options_(options), layout_(plan_layout(scene_)),
+    : scene_(scene),
+      options_(options),
+      layout_(plan_layout(scene_)),
       statics_(build_static_geometry(scene_)) {
   if (!(options_.texel_size >= 0.0) || !std::isfinite(options_.texel_size))
     throw Error("world: texel_size must be >= 0 metres (0 = no bake)");

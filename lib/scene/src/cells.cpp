@@ -146,8 +146,8 @@ std::vector<std::uint8_t> visible_rooms(const Scene& scene, const PlanLayout& la
     const DoorOpening& o = layout.doors[d];
     if (o.exterior || o.rooms.size() != 2) continue;
     const glm::dvec2 at = scene.plan.doors[d].at, h = o.u * (0.5 * o.width);
-    const glm::dvec3 corners[4] = {{at - h, 0.0}, {at + h, 0.0}, {at + h, o.height},
-                                   {at - h, o.height}};
+    const glm::dvec3 corners[4] = {
+        {at - h, 0.0}, {at + h, 0.0}, {at + h, o.height}, {at - h, o.height}};
     portal_open[d] = !points_outside_frustum(M, corners, 4);
     if (portal_open[d]) rects[d] = door_rect(M, corners);
   }
@@ -157,7 +157,7 @@ std::vector<std::uint8_t> visible_rooms(const Scene& scene, const PlanLayout& la
 }
 
 std::vector<std::uint8_t> meshes_seen(const std::vector<std::vector<int>>& mesh_rooms,
-                                             const std::vector<std::uint8_t>& rooms_visible) {
+                                      const std::vector<std::uint8_t>& rooms_visible) {
   std::vector<std::uint8_t> drawn(mesh_rooms.size(), 0);
   for (std::size_t m = 0; m < mesh_rooms.size(); ++m) {
     if (mesh_rooms[m].empty()) drawn[m] = 1;

@@ -23,8 +23,8 @@ inline constexpr std::size_t kMaxLabels = 64;               ///< labels per exhi
 inline constexpr std::size_t kMaxIdLength = 64;             ///< characters of an id or label
 inline constexpr std::size_t kMaxNameLength = 256;          ///< characters of the scene name
 inline constexpr double kMaxCoordinate = 1.0e4;             ///< |x|, |y|, |z| in metres
-inline constexpr double kMinLightRadius = 1.0e-3;  ///< metres (a light's range)
-inline constexpr double kMaxLightRadius = 1.0e6;   ///< metres
+inline constexpr double kMinLightRadius = 1.0e-3;           ///< metres (a light's range)
+inline constexpr double kMaxLightRadius = 1.0e6;            ///< metres
 inline constexpr double kMaxIntensity = 1.0e6;              ///< light / ambient RGB, linear units
 /// Smallest size of anything built (wall height, door width and height, exhibit size and
 /// height), metres: at 1e-300 m the cross products that orient the faces underflow to zero and

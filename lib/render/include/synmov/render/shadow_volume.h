@@ -76,9 +76,10 @@ struct ShadowVolumes {
 /// Builds the shadow volumes of `casters` (every mesh given casts shadows; typically the
 /// dynamic meshes, including those outside the view) from the first kMaxShadowLights `lights`
 /// seen by `camera`, skipping what `culling` allows (every skip is exact: the skipped volumes
-/// could only cover pixels where their light contributes nothing). Throws Error naming the mesh when a caster is not a closed, consistently
-/// oriented 2-manifold after welding equal positions (every edge in exactly two triangles,
-/// traversed in opposite directions), or has a non-finite vertex.
+/// could only cover pixels where their light contributes nothing). Throws Error naming the mesh
+/// when a caster is not a closed, consistently oriented 2-manifold after welding equal positions
+/// (every edge in exactly two triangles, traversed in opposite directions), or has a non-finite
+/// vertex.
 ShadowVolumes build_shadow_volumes(std::span<const Mesh> casters,
                                    std::span<const ShadingLight> lights, const Camera& camera,
                                    const ShadowCulling& culling = {});

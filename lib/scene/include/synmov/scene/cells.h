@@ -34,6 +34,6 @@ std::vector<std::uint8_t> visible_rooms(const Scene& scene, const PlanLayout& la
 /// Per mesh, 1 when it is to be drawn for a camera that sees `rooms_visible`: it belongs to a
 /// visible room or to none.
 std::vector<std::uint8_t> meshes_seen(const std::vector<std::vector<int>>& mesh_rooms,
-                                             const std::vector<std::uint8_t>& rooms_visible);
+                                      const std::vector<std::uint8_t>& rooms_visible);
 
 }  // namespace synmov

@@ -28,10 +28,10 @@ inline constexpr int kMaxBakedLights = 16;
 /// centre is at lightmap coordinate (i + 0.5, j + 0.5) (Mesh::lightmap is in texel units).
 /// Sampled bilinearly between texel centres, clamped at the chart's edge (docs/shading.md).
 struct LightmapChart {
-  int width = 0, height = 0;            ///< texels, >= 1
-  std::vector<std::uint16_t> visible;   ///< per texel: bit l set when light l reaches it
-  std::vector<glm::vec3> indirect;      ///< per texel: indirect irradiance, linear RGB
-  std::uint16_t any_visible = 0;        ///< OR of `visible` (lights that reach the chart)
+  int width = 0, height = 0;           ///< texels, >= 1
+  std::vector<std::uint16_t> visible;  ///< per texel: bit l set when light l reaches it
+  std::vector<glm::vec3> indirect;     ///< per texel: indirect irradiance, linear RGB
+  std::uint16_t any_visible = 0;       ///< OR of `visible` (lights that reach the chart)
 };
 
 /// Triangle mesh in world coordinates. Triangles are counter-clockwise seen from the side the
