@@ -549,6 +549,135 @@ std::unique_ptr<GoldenScene> triangle_soup() {
   return s;
 }
 
+// ---- light_*: the baked light with people, through World ----------------------------------
+//
+// Four rooms in a 2 x 2 block (12 x 10 m, walls 3 m), one coloured lamp each (radius 9 m),
+// walls between them with doors A-B, A-C and B-D and none between C and D:
+//
+//      y=10 +-----------+-----------+
+//           | C  blue   |  D amber  |   the amber lamp stands 0.7 m behind the C-D wall, level
+//           |     by_wall  [] shadow|   with `by_wall` on the other side; the pedestal [] east
+//           | bust      |           |   of the lamp throws a static shadow to the east, across
+//      y=5  +---door----+-------door+   which `shadow_walker` walks (door B-D kept at the east
+//           | A  red    door B green|   end so the green light through it misses that shadow);
+//      y=0  +---door----+-----------+   `doorway` walks from A into B and is in the door at
+//          x=0         x=6        x=12  the frame; the visitor group enters A from the south
+//                                       door and heads north for the bust in C.
+//
+// Grey walls (albedo 0.5) keep the bounce low enough for the static shadow to read. Untextured
+// (no paintings): software and GL give the same bytes on every pixel.
+constexpr const char* kLightRoomsJson = R"json({
+  "name": "light rooms",
+  "seed": 4242,
+  "fps": 25,
+  "ambient": [0.04, 0.04, 0.04],
+  "floor_plan": {
+    "wall_height": 3.0,
+    "wall_thickness": 0.2,
+    "rooms": [
+      {"id": "red_room", "polygon": [[0, 0], [6, 0], [6, 5], [0, 5]],
+       "floor_albedo": [0.6, 0.6, 0.6], "wall_albedo": [0.5, 0.5, 0.5]},
+      {"id": "green_room", "polygon": [[6, 0], [12, 0], [12, 5], [6, 5]],
+       "floor_albedo": [0.6, 0.6, 0.6], "wall_albedo": [0.5, 0.5, 0.5]},
+      {"id": "blue_room", "polygon": [[0, 5], [6, 5], [6, 10], [0, 10]],
+       "floor_albedo": [0.6, 0.6, 0.6], "wall_albedo": [0.5, 0.5, 0.5]},
+      {"id": "amber_room", "polygon": [[6, 5], [12, 5], [12, 10], [6, 10]],
+       "floor_albedo": [0.6, 0.6, 0.6], "wall_albedo": [0.5, 0.5, 0.5]}
+    ],
+    "doors": [
+      {"id": "entry", "at": [3, 0], "width": 1.4, "height": 2.4},
+      {"id": "red_green", "at": [6, 2.5], "width": 1.4, "height": 2.4},
+      {"id": "red_blue", "at": [3, 5], "width": 1.4, "height": 2.4},
+      {"id": "green_amber", "at": [11, 5], "width": 1.2, "height": 2.4}
+    ]
+  },
+  "exhibits": [
+    {"id": "column", "kind": "pedestal", "room": "amber_room", "at": [8.2, 7.5],
+     "size": [0.6, 0.6], "height": 1.2, "labels": ["column"], "albedo": [0.75, 0.72, 0.7]},
+    {"id": "bust", "kind": "pedestal", "room": "blue_room", "at": [1.2, 6.0],
+     "size": [0.5, 0.5], "height": 1.1, "labels": ["bust"], "albedo": [0.7, 0.7, 0.7]}
+  ],
+  "lights": [
+    {"id": "red_lamp", "position": [2.5, 2.0, 2.6], "intensity": [1.6, 0.15, 0.12],
+     "attenuation": [1, 0.1, 0.05], "radius": 9},
+    {"id": "green_lamp", "position": [9.5, 2.5, 2.6], "intensity": [0.15, 1.4, 0.2],
+     "attenuation": [1, 0.1, 0.05], "radius": 9},
+    {"id": "blue_lamp", "position": [2.0, 7.5, 2.6], "intensity": [0.2, 0.3, 1.8],
+     "attenuation": [1, 0.1, 0.05], "radius": 9},
+    {"id": "amber_lamp", "position": [6.8, 7.5, 2.6], "intensity": [1.6, 1.2, 0.4],
+     "attenuation": [1, 0.1, 0.05], "radius": 9}
+  ],
+  "cameras": [
+    {"id": "lamp_behind_wall", "width": 192, "height": 144, "position": [0.6, 9.4, 2.4],
+     "look_at": [6, 7, 0.5], "hfov_deg": 80},
+    {"id": "doorway_from_red", "width": 192, "height": 144, "position": [4.2, 4.5, 2.0],
+     "look_at": [6.5, 2.3, 1.0], "hfov_deg": 70},
+    {"id": "doorway_from_green", "width": 192, "height": 144, "position": [11.4, 3.6, 1.8],
+     "look_at": [5.5, 2.5, 1.0], "hfov_deg": 70},
+    {"id": "static_shadow", "width": 192, "height": 144, "position": [9.6, 5.4, 2.8],
+     "look_at": [9.4, 7.6, 0.0], "hfov_deg": 90},
+    {"id": "coloured", "width": 192, "height": 144, "position": [0.4, 0.4, 2.6],
+     "look_at": [6, 5, 0.8], "hfov_deg": 90}
+  ],
+  "groups": [
+    {"id": "visitors", "size": 4, "tastes": {"bust": 1.0}, "strategy": "casual",
+     "entry_time": 0, "entry_door": "entry", "time_budget": 600, "speed": 1.0}
+  ],
+  "people": [
+    {"id": "doorway", "at": [4.4, 2.5], "heading": 0, "velocity": [0.4, 0]},
+    {"id": "shadow_walker", "at": [9.3, 9.1], "heading": -1.5708, "velocity": [0, -0.4]},
+    {"id": "by_wall", "at": [5.4, 7.5], "heading": 3.1416}
+  ]
+})json";
+
+// The frame every light_* camera is rendered at: 4 s in, `doorway` at x = 6 (in the door),
+// `shadow_walker` at y = 7.5 (in the column's shadow), the visitors inside the red room.
+constexpr int kLightFrame = 100;
+
+constexpr struct {
+  const char* camera;
+  const char* shows;
+} kLightCameras[] = {
+    {"lamp_behind_wall",
+     "the blue room next to the wall behind which the amber lamp stands: no amber light on its "
+     "floor or on the person by the wall"},
+    {"doorway_from_red",
+     "a person in the red-green door, lit by both lamps, seen from the red room (lit red); "
+     "its shadows fall on both rooms' floors"},
+    {"doorway_from_green", "the same person seen from the green room (lit green)"},
+    {"static_shadow",
+     "the pedestal's baked shadow from the amber lamp with a person walking through it; the "
+     "person's own shadow is labelled only where it leaves the baked shadow"},
+    {"coloured",
+     "the red room with the visitor group, the blue and green rooms through their doors"},
+};
+
+std::vector<std::unique_ptr<GoldenScene>> light_scenes() {
+  std::vector<std::unique_ptr<GoldenScene>> v;
+  auto world = std::make_shared<World>(parse_scene(kLightRoomsJson, "light_rooms"));
+  // Without the bake or the crowd (no Embree) these frames would be other pictures.
+  if (!world->light_baked() || !world->visitor_groups_simulated()) return v;
+  const FrameContent content = world->people_at(kLightFrame);
+  for (const auto& c : kLightCameras) {
+    const Camera* cam = world->scene().find_camera(c.camera);
+    if (!cam) throw Error(std::string("golden: light_rooms has no camera ") + c.camera);
+    auto s = std::make_unique<GoldenScene>();
+    s->name = std::string("light_") + c.camera;
+    s->description = "light_rooms at frame " + std::to_string(kLightFrame) + ": " + c.shows;
+    s->scene = world->scene();
+    s->dynamic = content.dynamic;
+    s->dynamic_materials = content.dynamic_materials;
+    s->camera = *cam;
+    s->list = world->draw_list(content, s->camera);
+    s->shadows =
+        std::make_unique<ShadowVolumes>(world->shadow_volumes(content, s->list, s->camera));
+    s->list.shadows = s->shadows.get();
+    s->world = world;
+    v.push_back(std::move(s));
+  }
+  return v;
+}
+
 }  // namespace
 
 std::vector<std::unique_ptr<GoldenScene>> targeted_scenes() {
@@ -567,6 +696,7 @@ std::vector<std::unique_ptr<GoldenScene>> targeted_scenes() {
   v.push_back(shadow_scene("shadows_inside", {-1.425, 2.45, 1.085}, {1.0, -2.0, 0.0}));
   v.push_back(snap_ties());
   v.push_back(triangle_soup());
+  for (auto& s : light_scenes()) v.push_back(std::move(s));
   return v;
 }
 

@@ -33,7 +33,10 @@ struct GoldenScene {
   GoldenScene& operator=(const GoldenScene&) = delete;
 };
 
-/// The targeted scenes, in a fixed order (names unique).
+/// The targeted scenes, in a fixed order (names unique). They end with the light_* scenes: a
+/// four-room scene with coloured lamps, a pedestal, placed people and a visitor group, made
+/// through world/ as museum_people_scenes is (baked light, people, shadow volumes) from five
+/// cameras at one frame; left out when this build has no bake or crowd (no Embree).
 std::vector<std::unique_ptr<GoldenScene>> targeted_scenes();
 
 /// The built-in museum seen from each of its cameras (resized to width x height), named
