@@ -163,8 +163,10 @@ std::string read_text(const fs::path& p) {
   return ss.str();
 }
 
-bool is_museum(const GoldenScene& s) {
-  return s.name.rfind("museum_", 0) == 0;
+// Scenes whose RGB reference is also kept as a PNG to look at (golden/refs/museum/): the museum
+// and the light scenes, the ones a person checks by eye.
+bool has_png_reference(const GoldenScene& s) {
+  return s.name.rfind("museum_", 0) == 0 || s.name.rfind("light_", 0) == 0;
 }
 
 // ---- refs: hashes against the stored references ------------------------------------------
@@ -192,7 +194,7 @@ int cmd_refs(const Options& o, json& report) {
              {"generated_by", "synmov_golden refs --backend " + o.backend + " --regenerate"}};
       fs::create_directories(o.refs);
       synmov::write_file_atomic(ref, j.dump(2) + "\n");
-      if (is_museum(*s)) {
+      if (has_png_reference(*s)) {
         fs::create_directories(png.parent_path());
         synmov::write_png(png, fb.rgb);
       }
@@ -218,7 +220,7 @@ int cmd_refs(const Options& o, json& report) {
       const std::string want = j["sha256"].value(ch, std::string("<none>"));
       if (want != h) bad += " " + ch;
     }
-    if (is_museum(*s) && fs::exists(png)) {
+    if (has_png_reference(*s) && fs::exists(png)) {
       const auto diff = synmov::golden::diff_rgb(synmov::read_image8(png), fb.rgb);
       if (diff.differing != 0) bad += " museum-png(" + std::to_string(diff.differing) + " px)";
     }
