@@ -4,29 +4,33 @@ if(NOT TARGET synmov_raster OR NOT TARGET synmov_world)
 endif()
 # Command-line programs. `synmov` links every module that is built; each optional module adds its
 # subcommand.
-add_executable(synmov
-  synmov/main.cpp
+# The subcommands are a static library, so that the option parsers can be fuzzed
+# (fuzz/options_fuzz.cpp) without the program's main.
+add_library(synmov_cli STATIC
   synmov/output.cpp
   synmov/render_command.cpp)
-target_link_libraries(synmov PRIVATE synmov::lib synmov::raster synmov::world
+target_include_directories(synmov_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/synmov)
+target_link_libraries(synmov_cli PUBLIC synmov::lib synmov::raster synmov::world
   nlohmann_json::nlohmann_json
-  synmov_compile_options)
+  PRIVATE synmov_compile_options)
+add_executable(synmov synmov/main.cpp)
+target_link_libraries(synmov PRIVATE synmov_cli synmov_compile_options)
 if(TARGET synmov_gl_backend)
-  target_link_libraries(synmov PRIVATE synmov::gl_backend)
-  target_compile_definitions(synmov PRIVATE SYNMOV_HAVE_GL)
+  target_link_libraries(synmov_cli PUBLIC synmov::gl_backend)
+  target_compile_definitions(synmov_cli PUBLIC SYNMOV_HAVE_GL)
 endif()
 if(TARGET synmov_fields AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/synmov/fields_command.cpp)
-  target_sources(synmov PRIVATE synmov/fields_command.cpp)
-  target_link_libraries(synmov PRIVATE synmov::fields)
-  target_compile_definitions(synmov PRIVATE SYNMOV_HAVE_FIELDS)
+  target_sources(synmov_cli PRIVATE synmov/fields_command.cpp)
+  target_link_libraries(synmov_cli PUBLIC synmov::fields)
+  target_compile_definitions(synmov_cli PUBLIC SYNMOV_HAVE_FIELDS)
 endif()
 if(TARGET synmov_characters AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/synmov/strip_command.cpp)
-  target_sources(synmov PRIVATE synmov/strip_command.cpp)
-  target_link_libraries(synmov PRIVATE synmov::characters)
-  target_compile_definitions(synmov PRIVATE SYNMOV_HAVE_CHARACTERS)
+  target_sources(synmov_cli PRIVATE synmov/strip_command.cpp)
+  target_link_libraries(synmov_cli PUBLIC synmov::characters)
+  target_compile_definitions(synmov_cli PUBLIC SYNMOV_HAVE_CHARACTERS)
 endif()
 if(TARGET synmov_crowd AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/synmov/simulate_command.cpp)
-  target_sources(synmov PRIVATE synmov/simulate_command.cpp)
-  target_link_libraries(synmov PRIVATE synmov::crowd)
-  target_compile_definitions(synmov PRIVATE SYNMOV_HAVE_CROWD)
+  target_sources(synmov_cli PRIVATE synmov/simulate_command.cpp)
+  target_link_libraries(synmov_cli PUBLIC synmov::crowd)
+  target_compile_definitions(synmov_cli PUBLIC SYNMOV_HAVE_CROWD)
 endif()

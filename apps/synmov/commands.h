@@ -15,4 +15,18 @@ int run_strip_command(int argc, char** argv);
 int run_simulate_command(int argc, char** argv);
 #endif
 
+// The option parsers alone (fuzz/options_fuzz.cpp): each parses argv exactly as its command
+// does and does nothing else. A bad command line throws UsageError (cli_args.h; HelpRequested
+// for --help); nothing else may escape.
+void parse_render_options(int argc, char** argv);
+#ifdef SYNMOV_HAVE_FIELDS
+void parse_fields_options(int argc, char** argv);
+#endif
+#ifdef SYNMOV_HAVE_CHARACTERS
+void parse_strip_options(int argc, char** argv);
+#endif
+#ifdef SYNMOV_HAVE_CROWD
+void parse_simulate_options(int argc, char** argv);
+#endif
+
 }  // namespace synmov::apps

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "cli_args.h"
+#include "commands.h"
 #include "synmov/fields.h"
 #include "synmov/lib.h"
 
@@ -98,6 +99,8 @@ FieldsArgs parse(int argc, char** argv) {
 }
 
 }  // namespace
+
+void parse_fields_options(int argc, char** argv) { (void)parse(argc, argv); }
 
 int run_fields_command(int argc, char** argv) {
   FieldsArgs a;

@@ -181,6 +181,8 @@ std::string frame_name(int f, const char* ext) {
 
 }  // namespace
 
+void parse_render_options(int argc, char** argv) { (void)parse_args(argc, argv); }
+
 int run_render_command(int argc, char** argv) {
   RenderArgs args;
   if (const int rc = parse_command_line("render", kUsage, parse_args, argc, argv, args); rc >= 0)

@@ -91,6 +91,8 @@ void append_double(std::string& s, double v) {
 
 }  // namespace
 
+void parse_simulate_options(int argc, char** argv) { (void)parse_args(argc, argv); }
+
 int run_simulate_command(int argc, char** argv) {
   SimArgs args;
   if (const int rc = parse_command_line("simulate", kUsage, parse_args, argc, argv, args); rc >= 0)

@@ -130,6 +130,8 @@ ScriptPoint script_at(double t) {
 
 }  // namespace
 
+void parse_strip_options(int argc, char** argv) { (void)parse_args(argc, argv); }
+
 int run_strip_command(int argc, char** argv) {
   StripArgs args;
   if (const int rc = parse_command_line("strip", kUsage, parse_args, argc, argv, args); rc >= 0)
