@@ -34,11 +34,11 @@ per camera, calibration.json and per frame and channel one file:
   <out>/<camera>/instance/NNNNNN.png     16-bit person ids (0 = none)
   <out>/<camera>/instance_vis/NNNNNN.png colour-coded ids to look at
   <out>/<camera>/object/NNNNNN.png       16-bit static object ids, object_vis/ likewise
-  <out>/<camera>/shadow/NNNNNN.png       16-bit mask of the lights blocked by people (bit l:
-                                         light l, first 16 lights), shadow_instance/ the
-                                         16-bit id of the person casting it
-  <out>/<camera>/labels/NNNNNN.png       8-bit CDnet 2014 labels (0 static, 50 shadow,
-                                         255 person)
+  <out>/<camera>/shadow/NNNNNN.png       16-bit mask of the lights blocked by people where
+                                         the pixel is visibly darker for it (bit l: light l),
+                                         shadow_instance/ the 16-bit id of the person casting it
+  <out>/<camera>/labels/NNNNNN.png       8-bit CDnet 2014 labels (0 static, 50 shadow: at
+                                         least 10 % of the light taken away, 255 person)
 and <out>/objects.json (object id -> name).
 
 options:
