@@ -1,11 +1,13 @@
 // `synmov fields`: pictures of an exhibit's interest field, or of a group leader's tour (plus
 // its CSV), for a scene (default: the built-in museum).
 #include <cstdio>
+#include <optional>
 #include <filesystem>
 #include <string>
 
 #include "cli_args.h"
 #include "commands.h"
+#include "output.h"
 #include "synmov/fields.h"
 #include "synmov/lib.h"
 
@@ -138,12 +140,30 @@ int run_fields_command(int argc, char** argv) {
                    scene.source.c_str(), ids.c_str());
       return 2;
     }
-    // Minutes at small cells, inside fields/: say what is being done before it starts.
+    // Minutes at small cells, inside fields/: say what is being done before it starts, show
+    // each field done, and stop cleanly between fields on Ctrl-C (nothing is written before the
+    // end, so a stop leaves nothing behind).
     std::fprintf(stderr,
                  "synmov fields: computing %zu exhibit fields at %g m cells, then %.0f s of tour "
                  "(Ctrl-C stops; nothing is written before the end)\n",
                  scene.exhibits.size(), a.grid.cell_size, a.duration);
-    const sf::MuseumFields fields(scene, a.grid, a.field);
+    install_interrupt_handlers();
+    Progress progress(true);
+    struct Stopped {};
+    std::optional<sf::MuseumFields> fields_or;
+    try {
+      fields_or.emplace(scene, a.grid, a.field, [&](std::size_t done, std::size_t total) {
+        progress.update("synmov fields", double(done), double(total), "fields");
+        if (interrupted()) throw Stopped{};
+      });
+    } catch (const Stopped&) {
+      progress.finish();
+      std::fprintf(stderr, "synmov fields: interrupted by signal %d; nothing written\n",
+                   interrupted());
+      return kExitInterruptedBase + interrupted();
+    }
+    progress.finish();
+    const sf::MuseumFields& fields = *fields_or;
     const auto tour = sf::simulate_leader(fields, scene, *group, a.duration, a.dt);
     write_png(a.out, sf::render_tour(fields, tour, a.size));
     write_file_atomic(a.csv, sf::tour_csv(fields.grid(), tour));

@@ -51,14 +51,19 @@ std::vector<double> initial_interest(const Scene& scene, const VisitorGroup& gro
 }
 
 MuseumFields::MuseumFields(const Scene& scene, const GridOptions& grid_options,
-                           const FieldOptions& field_options) {
+                           const FieldOptions& field_options, const FieldProgress& progress) {
   const std::string name = scene.source.empty() ? scene.name : scene.source;
   grid_ = std::make_shared<FloorGrid>(scene.plan, scene.exhibits, grid_options, name);
-  for (std::size_t i = 0; i < scene.exhibits.size(); ++i)
+  const std::size_t total = scene.exhibits.size() + grid_->doors().size();
+  for (std::size_t i = 0; i < scene.exhibits.size(); ++i) {
     exhibit_fields_.push_back(
         DistanceField::compute(grid_, exhibit_source(*grid_, i), field_options));
-  for (std::size_t d = 0; d < grid_->doors().size(); ++d)
+    if (progress) progress(exhibit_fields_.size(), total);
+  }
+  for (std::size_t d = 0; d < grid_->doors().size(); ++d) {
     door_fields_.push_back(DistanceField::compute(grid_, door_source(*grid_, d), field_options));
+    if (progress) progress(exhibit_fields_.size() + door_fields_.size(), total);
+  }
   // Every exhibit must be reachable from the first door (or from exhibit 0).
   if (exhibit_fields_.empty()) return;
   const glm::dvec2 ref =

@@ -441,4 +441,26 @@ TEST_SUITE("apps") {
     CHECK(text.find("simulated s; nothing written") != std::string::npos);
     CHECK((!fs::exists(out) || fs::is_empty(out)));
   }
+
+  TEST_CASE("Ctrl-C stops fields between two fields: exit 130, nothing written") {
+    const fs::path dir = scratch("sigint_fields");
+    const fs::path out = dir / "out";
+    fs::create_directories(out);
+    // Fine cells: some seconds per field, so the signal lands while fields are computed.
+    const pid_t pid = spawn_synmov({"fields", "--leader", "family", "--cell", "0.02", "--out",
+                                    (out / "tour.png").string()},
+                                   dir / "log.txt");
+    REQUIRE(wait_until_catching(pid, SIGINT, 30.0));
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    ::kill(pid, SIGINT);
+    const int status = wait_bounded(pid, 120.0);
+    std::ifstream log(dir / "log.txt");
+    const std::string text(std::istreambuf_iterator<char>(log), {});
+    INFO(text);
+    REQUIRE(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 130);
+    CHECK(text.find("synmov fields: interrupted by signal 2; nothing written") !=
+          std::string::npos);
+    CHECK(fs::is_empty(out));
+  }
 }

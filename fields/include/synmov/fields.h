@@ -13,6 +13,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -290,12 +291,17 @@ std::vector<double> initial_interest(const Scene& scene, const VisitorGroup& gro
                                      const InterestParams& params = {});
 
 /// Every exhibit's and door's field over one grid of a scene.
+/// Called after each field a MuseumFields computes: (fields done, fields in all). It may throw to
+/// abandon the work (the exception leaves the constructor); used for progress and Ctrl-C.
+using FieldProgress = std::function<void(std::size_t done, std::size_t total)>;
+
 class MuseumFields {
  public:
   /// Throws like FloorGrid, and SceneError (/exhibits/k) when an exhibit cannot be reached from
-  /// the first door (or, with no doors, from exhibit 0): a room with no door.
+  /// the first door (or, with no doors, from exhibit 0): a room with no door. `progress`, when
+  /// set, is called after each exhibit and door field.
   MuseumFields(const Scene& scene, const GridOptions& grid_options = {},
-               const FieldOptions& field_options = {});
+               const FieldOptions& field_options = {}, const FieldProgress& progress = {});
 
   const FloorGrid& grid() const { return *grid_; }
   const std::shared_ptr<const FloorGrid>& grid_ptr() const { return grid_; }
