@@ -1,8 +1,8 @@
 // `synmov fields`: pictures of an exhibit's interest field, or of a group leader's tour (plus
 // its CSV), for a scene (default: the built-in museum).
 #include <cstdio>
-#include <optional>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "cli_args.h"
@@ -102,7 +102,9 @@ FieldsArgs parse(int argc, char** argv) {
 
 }  // namespace
 
-void parse_fields_options(int argc, char** argv) { (void)parse(argc, argv); }
+void parse_fields_options(int argc, char** argv) {
+  (void)parse(argc, argv);
+}
 
 int run_fields_command(int argc, char** argv) {
   FieldsArgs a;

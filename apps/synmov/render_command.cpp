@@ -181,7 +181,9 @@ std::string frame_name(int f, const char* ext) {
 
 }  // namespace
 
-void parse_render_options(int argc, char** argv) { (void)parse_args(argc, argv); }
+void parse_render_options(int argc, char** argv) {
+  (void)parse_args(argc, argv);
+}
 
 int run_render_command(int argc, char** argv) {
   RenderArgs args;

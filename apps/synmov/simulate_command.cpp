@@ -91,7 +91,9 @@ void append_double(std::string& s, double v) {
 
 }  // namespace
 
-void parse_simulate_options(int argc, char** argv) { (void)parse_args(argc, argv); }
+void parse_simulate_options(int argc, char** argv) {
+  (void)parse_args(argc, argv);
+}
 
 int run_simulate_command(int argc, char** argv) {
   SimArgs args;

@@ -130,7 +130,9 @@ ScriptPoint script_at(double t) {
 
 }  // namespace
 
-void parse_strip_options(int argc, char** argv) { (void)parse_args(argc, argv); }
+void parse_strip_options(int argc, char** argv) {
+  (void)parse_args(argc, argv);
+}
 
 int run_strip_command(int argc, char** argv) {
   StripArgs args;

@@ -724,7 +724,9 @@ constexpr struct {
 
 }  // namespace
 
-std::vector<int> cull_check_frames() { return {0, 400, 800, 1500, 2300, 2800, 2900}; }
+std::vector<int> cull_check_frames() {
+  return {0, 400, 800, 1500, 2300, 2800, 2900};
+}
 
 std::vector<std::string> museum_people_names() {
   std::vector<std::string> v;

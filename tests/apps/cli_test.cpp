@@ -447,9 +447,9 @@ TEST_SUITE("apps") {
     const fs::path out = dir / "out";
     fs::create_directories(out);
     // Fine cells: some seconds per field, so the signal lands while fields are computed.
-    const pid_t pid = spawn_synmov({"fields", "--leader", "family", "--cell", "0.02", "--out",
-                                    (out / "tour.png").string()},
-                                   dir / "log.txt");
+    const pid_t pid = spawn_synmov(
+        {"fields", "--leader", "family", "--cell", "0.02", "--out", (out / "tour.png").string()},
+        dir / "log.txt");
     REQUIRE(wait_until_catching(pid, SIGINT, 30.0));
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
     ::kill(pid, SIGINT);
