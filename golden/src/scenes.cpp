@@ -8,6 +8,24 @@ namespace synmov::golden {
 
 namespace {
 
+// A frame of `world` as `synmov render` makes it (draw list, shadow volumes) from `camera`.
+std::unique_ptr<GoldenScene> world_frame_scene(const std::shared_ptr<World>& world,
+                                               const FrameContent& content, const Camera& camera,
+                                               std::string name, std::string description) {
+  auto s = std::make_unique<GoldenScene>();
+  s->name = std::move(name);
+  s->description = std::move(description);
+  s->scene = world->scene();
+  s->dynamic = content.dynamic;
+  s->dynamic_materials = content.dynamic_materials;
+  s->camera = camera;
+  s->list = world->draw_list(content, s->camera);
+  s->shadows = std::make_unique<ShadowVolumes>(world->shadow_volumes(content, s->list, s->camera));
+  s->list.shadows = s->shadows.get();
+  s->world = world;
+  return s;
+}
+
 constexpr double kPi = std::numbers::pi;
 
 // Builds meshes into a StaticGeometry; every triangle is counter-clockwise seen from the side
@@ -661,19 +679,9 @@ std::vector<std::unique_ptr<GoldenScene>> light_scenes() {
   for (const auto& c : kLightCameras) {
     const Camera* cam = world->scene().find_camera(c.camera);
     if (!cam) throw Error(std::string("golden: light_rooms has no camera ") + c.camera);
-    auto s = std::make_unique<GoldenScene>();
-    s->name = std::string("light_") + c.camera;
-    s->description = "light_rooms at frame " + std::to_string(kLightFrame) + ": " + c.shows;
-    s->scene = world->scene();
-    s->dynamic = content.dynamic;
-    s->dynamic_materials = content.dynamic_materials;
-    s->camera = *cam;
-    s->list = world->draw_list(content, s->camera);
-    s->shadows =
-        std::make_unique<ShadowVolumes>(world->shadow_volumes(content, s->list, s->camera));
-    s->list.shadows = s->shadows.get();
-    s->world = world;
-    v.push_back(std::move(s));
+    v.push_back(
+        world_frame_scene(world, content, *cam, std::string("light_") + c.camera,
+                          "light_rooms at frame " + std::to_string(kLightFrame) + ": " + c.shows));
   }
   return v;
 }
@@ -742,20 +750,10 @@ std::vector<std::unique_ptr<GoldenScene>> museum_people_scenes(int width, int he
     const Camera* cam = world->scene().find_camera(p.camera);
     if (!cam) throw Error(std::string("golden: the museum has no camera ") + p.camera);
     const FrameContent content = world->people_at(p.frame);
-    auto s = std::make_unique<GoldenScene>();
-    s->name = "museum_people_" + file_safe(cam->id);
-    s->description = "built-in museum with its people at frame " + std::to_string(p.frame) +
-                     " from camera " + cam->id + ": " + p.who;
-    s->scene = world->scene();
-    s->dynamic = content.dynamic;
-    s->dynamic_materials = content.dynamic_materials;
-    s->camera = cam->resized(width, height);
-    s->list = world->draw_list(content, s->camera);
-    s->shadows =
-        std::make_unique<ShadowVolumes>(world->shadow_volumes(content, s->list, s->camera));
-    s->list.shadows = s->shadows.get();
-    s->world = world;
-    v.push_back(std::move(s));
+    v.push_back(world_frame_scene(
+        world, content, cam->resized(width, height), "museum_people_" + file_safe(cam->id),
+        "built-in museum with its people at frame " + std::to_string(p.frame) + " from camera " +
+            cam->id + ": " + p.who));
   }
   return v;
 }
