@@ -59,12 +59,21 @@ World::World(const Scene& scene, WorldOptions options)
     bo.threads = options_.threads;
     const std::string dir =
         options_.bake_cache == "default" ? default_light_cache_dir() : options_.bake_cache;
-    statics_ = bake_static_light_cached(scene_, statics_, bo, dir).geometry;
+    // The baked statics live once, in the LightBakeScene that also lights people.
     light_ = std::make_unique<Light>();
-    light_->dynamic = std::make_unique<LightBakeScene>(scene_, statics_);
+    light_->dynamic = std::make_unique<LightBakeScene>(
+        scene_, bake_static_light_cached(scene_, statics_, bo, dir).geometry);
+    statics_ = StaticGeometry{};
   }
 #endif
-  mesh_rooms_ = mesh_rooms(scene_, statics_.meshes);
+  mesh_rooms_ = mesh_rooms(scene_, statics().meshes);
+}
+
+const StaticGeometry& World::statics() const {
+#ifdef SYNMOV_WORLD_HAVE_LIGHT
+  if (light_) return light_->dynamic->geometry();
+#endif
+  return statics_;
 }
 
 World::~World() = default;
@@ -91,7 +100,7 @@ FrameContent World::people_at(int frame) {
     if (!scene_.groups.empty()) {
       crowd::SimulationOptions so;
       so.threads = options_.threads;
-      people_->crowd = std::make_unique<crowd::CrowdSimulation>(scene_, &statics_, so);
+      people_->crowd = std::make_unique<crowd::CrowdSimulation>(scene_, &statics(), so);
     }
 #endif
     // Placed people's ids follow the crowd's whether or not the crowd is simulated, so they do
@@ -146,7 +155,7 @@ DrawList World::draw_list(const FrameContent& content, const Camera& camera) con
     statics_seen = meshes_seen(mesh_rooms_, rooms);
     people_seen = meshes_seen(mesh_rooms(scene_, content.dynamic), rooms);
   }
-  return make_draw_list(scene_, statics_, content.dynamic, content.dynamic_materials, camera,
+  return make_draw_list(scene_, statics(), content.dynamic, content.dynamic_materials, camera,
                         statics_seen, people_seen);
 }
 

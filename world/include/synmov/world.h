@@ -59,11 +59,12 @@ class World {
   World& operator=(const World&) = delete;
 
   const Scene& scene() const { return scene_; }
-  const StaticGeometry& statics() const { return statics_; }
+  /// The static world, baked when light_baked().
+  const StaticGeometry& statics() const;
   /// False when the scene has visitor groups that this build cannot simulate (no crowd/).
   bool visitor_groups_simulated() const;
   /// True when the static light is baked (texel_size > 0 and a build with Embree).
-  bool light_baked() const { return !statics_.charts.empty(); }
+  bool light_baked() const { return !statics().charts.empty(); }
   /// Per room (FloorPlan::rooms), 1 when `camera` may see into it (cells and portals; all 1
   /// when culling is off).
   std::vector<std::uint8_t> visible_rooms(const Camera& camera) const;
@@ -92,7 +93,7 @@ class World {
   Scene scene_;
   WorldOptions options_;
   PlanLayout layout_;
-  StaticGeometry statics_;
+  StaticGeometry statics_;  ///< unbaked statics (empty once light_ holds the baked ones)
   std::vector<std::vector<int>> mesh_rooms_;  ///< per static mesh (cells.h mesh_rooms)
   std::unique_ptr<Light> light_;              ///< lights people (null without a bake)
   std::unique_ptr<People> people_;
