@@ -9,12 +9,14 @@ endif()
 add_library(synmov_cli STATIC
   synmov/dataset_command.cpp
   synmov/dataset_formats.cpp
+  synmov/dataset_shard.cpp
   synmov/frame_job.cpp
   synmov/output.cpp
   synmov/render_command.cpp
   synmov/score_command.cpp
   synmov/score_segmentation_command.cpp
   synmov/score_tracking_command.cpp
+  synmov/slurm_command.cpp
   synmov/verify_command.cpp)
 target_include_directories(synmov_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/synmov)
 target_link_libraries(synmov_cli PUBLIC synmov::lib synmov::raster synmov::world synmov::score

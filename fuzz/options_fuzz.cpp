@@ -27,6 +27,7 @@ const Subcommand kSubcommands[] = {
     {"render", synmov::apps::parse_render_options},
     {"dataset", synmov::apps::parse_dataset_options},
     {"verify", synmov::apps::parse_verify_options},
+    {"slurm", synmov::apps::parse_slurm_options},
     {"segmentation", synmov::apps::parse_score_segmentation_options},
     {"tracking", synmov::apps::parse_score_tracking_options},
 #ifdef SYNMOV_HAVE_FIELDS

@@ -8,7 +8,8 @@ pkgs=(build-essential cmake pkg-config ninja-build clang libclang-rt-14-dev clan
       libglm-dev libopenimageio-dev doctest-dev nlohmann-json3-dev
       libosmesa6-dev libembree-dev libssl-dev
       qemu-user openimageio-tools  # tests/repro/qemu_repro.sh: qemu-x86_64, iinfo
-      fonts-dejavu-core)  # DejaVuSans.ttf: the text of synmov score's plots (score/src/plot.cpp)
+      fonts-dejavu-core  # DejaVuSans.ttf: the text of synmov score's plots (score/src/plot.cpp)
+      slurm-wlm munge)  # tests/slurm/: a real slurmctld + slurmd run a sharded dataset
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

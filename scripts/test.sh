@@ -11,7 +11,10 @@
 #     halting on the first report, leak checking on (tests/sanitizers/lsan.supp: Mesa only);
 #  5. clang with libFuzzer + ASan/UBSan: each fuzzer for a bounded time (ctest -L fuzz).
 # The qemu reproduction (label repro) runs in stage 1 only; it compares whole runs of the
-# program across CPU models and would take many minutes under a sanitizer.
+# program across CPU models and would take many minutes under a sanitizer. The Slurm test (label
+# slurm: its own slurmctld and slurmd) also runs in stage 1 only: it tests the plan and the
+# scheduler's handling, which no compiler or sanitizer changes; the shard code it runs is
+# covered in every stage by tests/python/test_dataset_shards.py.
 # Exits non-zero on the first failing stage; prints each stage's time and the total.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -44,13 +47,13 @@ stage() {
 
 stage "g++ Release" build/ci-gcc "" "" -- \
   -DCMAKE_BUILD_TYPE=Release -DSYNMOV_BUILD_BENCH=ON
-stage "g++ Debug + _GLIBCXX_ASSERTIONS" build/ci-debug "-LE repro" "" -- \
+stage "g++ Debug + _GLIBCXX_ASSERTIONS" build/ci-debug "-LE repro|slurm" "" -- \
   -DCMAKE_BUILD_TYPE=Debug -DSYNMOV_GLIBCXX_ASSERTIONS=ON -DSYNMOV_BUILD_BENCH=OFF
-stage "clang++ Release" build/ci-clang "-LE repro" "" -- \
+stage "clang++ Release" build/ci-clang "-LE repro|slurm" "" -- \
   -DCMAKE_BUILD_TYPE=Release -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
   -DSYNMOV_BUILD_BENCH=ON
 # -O1: a fraction of -O0's run time under ASan, and the stacks still name every frame.
-stage "g++ ASan + UBSan" build/ci-asan "-LE repro|fuzz" "" -- \
+stage "g++ ASan + UBSan" build/ci-asan "-LE repro|fuzz|slurm" "" -- \
   -DCMAKE_BUILD_TYPE=Debug -DCMAKE_C_FLAGS_DEBUG="-O1 -g" -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" \
   -DSYNMOV_SANITIZE=address,undefined -DSYNMOV_BUILD_BENCH=OFF
 stage "clang libFuzzer: bounded fuzzing" build/ci-fuzz "-L fuzz" \

@@ -34,3 +34,15 @@ if(TARGET synmov)
   set_tests_properties(hostile_corpus PROPERTIES LABELS "apps;hostile" TIMEOUT 600
     ENVIRONMENT "SYNMOV_CACHE_DIR=${PROJECT_BINARY_DIR}/bake-cache")
 endif()
+
+# Sharded datasets on a real Slurm (tests/slurm/): the script starts its own munged, slurmctld
+# and slurmd, runs a 4-task array through `synmov slurm --submit`, cancels and requeues a task,
+# and compares the merged manifest with the one-process run's. Root and Debian's slurm-wlm and
+# munge needed (scripts/install-deps.sh), else skipped (77). About 40 s.
+if(TARGET synmov)
+  add_test(NAME slurm_array
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_array_test.sh $<TARGET_FILE:synmov>
+            ${CMAKE_CURRENT_BINARY_DIR}/slurm_array)
+  set_tests_properties(slurm_array PROPERTIES LABELS slurm TIMEOUT 240 SKIP_RETURN_CODE 77
+    ENVIRONMENT "SYNMOV_CACHE_DIR=${PROJECT_BINARY_DIR}/bake-cache")
+endif()

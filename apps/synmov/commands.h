@@ -11,6 +11,8 @@ int run_score_segmentation_command(int argc, char** argv);
 int run_score_tracking_command(int argc, char** argv);
 int run_verify_command(int argc, char** argv);
 int run_dataset_command(int argc, char** argv);
+/// `synmov slurm SPEC`: sbatch scripts of a sharded dataset (docs/scale-out.md).
+int run_slurm_command(int argc, char** argv);
 #ifdef SYNMOV_HAVE_FIELDS
 int run_fields_command(int argc, char** argv);
 #endif
@@ -29,6 +31,7 @@ void parse_score_segmentation_options(int argc, char** argv);
 void parse_score_tracking_options(int argc, char** argv);
 void parse_verify_options(int argc, char** argv);
 void parse_dataset_options(int argc, char** argv);
+void parse_slurm_options(int argc, char** argv);
 #ifdef SYNMOV_HAVE_FIELDS
 void parse_fields_options(int argc, char** argv);
 #endif

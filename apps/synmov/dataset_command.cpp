@@ -5,15 +5,19 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
 #include "cli_args.h"
 #include "commands.h"
 #include "dataset_formats.h"
+#include "dataset_shard.h"
 #include "frame_job.h"
 #include "output.h"
 #include "synmov/lib.h"
@@ -71,8 +75,18 @@ options:
   --no-cull           draw every room and every shadow volume (same pixels, slower)
   --out DIR           output folder (default ./dataset)
   --quiet             no progress bar
-Ctrl-C (SIGINT) or SIGTERM stops after the current image; every file written is complete and
-listed in the manifest (exit status 128 + signal).
+  --shard I/N         render only shard I (0-based) of N: items (frame, camera), frame-major,
+                      split into N contiguous runs of sizes differing by at most one; each shard
+                      writes its images under their final names and its parts of the shared
+                      files under <out>/.shards/I-of-N/. Once all N have finished (any order,
+                      any machines sharing <out>), `synmov dataset merge <out>` writes the same
+                      files, byte for byte, as one process does (docs/scale-out.md)
+Ctrl-C (SIGINT) or SIGTERM stops after the current image; every file written is complete, and
+running the same command again renders only what is missing (exit status 128 + signal). A shard
+that is rerun (preempted, requeued) likewise finds its finished images by their records and
+renders only the rest.
+
+usage: synmov dataset merge DIR   (synmov dataset merge --help)
 )";
 
 struct DatasetArgs {
@@ -88,6 +102,8 @@ struct DatasetArgs {
   bool band = true;
   fs::path out = "dataset";
   bool quiet = false;
+  bool sharded = false;  ///< --shard given
+  ShardId shard;
 };
 
 DatasetArgs parse_args(int argc, char** argv) {
@@ -132,6 +148,9 @@ DatasetArgs parse_args(int argc, char** argv) {
     } else if (tok == "--quiet") {
       r.no_value(tok);
       a.quiet = true;
+    } else if (tok == "--shard") {
+      a.shard = parse_shard(r.value(tok));
+      a.sharded = true;
     } else {
       throw UsageError("unknown option '" + tok + "'");
     }
@@ -176,14 +195,91 @@ Image<std::uint8_t> visible_mask(const Image<std::uint16_t>& ids, const IdBox& b
 }  // namespace
 
 void parse_dataset_options(int argc, char** argv) {
+  if (argc >= 2 && std::string_view(argv[1]) == "merge")
+    return parse_dataset_merge_options(argc - 1, argv + 1);
   (void)parse_args(argc, argv);
 }
 
+namespace {
+
+// Hook for exact checkpoints (issue 18, World::save_checkpoint / restore_checkpoint, built
+// apart): where a shard would restore the world from the nearest checkpoint at or before
+// `frame` and return that checkpoint's frame. Until then there is none: the world is simulated
+// from frame 0 up to the shard's first frame (people_at steps the crowd to any later frame, so
+// frames nobody needs are stepped, not posed). Returns the frame the simulation starts from.
+int restore_nearest_checkpoint(World& /*world*/, int /*frame*/) {
+  return 0;
+}
+
+// Everything that decides the bytes of the output, as one string: shards of one dataset must
+// agree on it (threads, progress, bake cache and the folder's name do not change a byte).
+std::string job_fingerprint(const DatasetArgs& a, const FrameJob& job) {
+  std::string s = "synmov-dataset-v1";
+  s += ";scene=" +
+       (a.job.scene_path.empty() ? std::string("builtin-museum") : sha256_file(a.job.scene_path));
+  s += ";frames=" + std::to_string(a.job.first) + ":" + std::to_string(a.job.last);
+  for (const Camera& c : job.cameras)
+    s += ";camera=" + c.id + "@" + std::to_string(c.width) + "x" + std::to_string(c.height);
+  s += std::string(";formats=") + (a.cdnet ? "cdnet," : "") + (a.mot ? "mot," : "") +
+       (a.coco ? "coco," : "");
+  s += std::string(";image=") + (a.jpeg ? "jpg" : "png") + ":" + std::to_string(a.jpeg_quality);
+  s += ";warmup=" + std::to_string(a.warmup) + ";band=" + (a.band ? "1" : "0");
+  s += ";roi=" + std::to_string(a.job.roi[0]) + "," + std::to_string(a.job.roi[1]) + "," +
+       std::to_string(a.job.roi[2]) + "," + std::to_string(a.job.roi[3]);
+  char texel[32];
+  std::snprintf(texel, sizeof texel, "%.17g", a.job.texel);
+  s += std::string(";texel=") + texel + ";cull=" + (a.job.cull ? "1" : "0") +
+       ";backend=" + a.job.backend;
+  return s;
+}
+
+// The dataset's command-line words without --shard (a shard's record rebuilds any shard's
+// command from them).
+std::vector<std::string> args_without_shard(int argc, char** argv) {
+  std::vector<std::string> out;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--shard") {
+      ++i;
+      continue;
+    }
+    if (a.rfind("--shard=", 0) == 0) continue;
+    out.push_back(a);
+  }
+  return out;
+}
+
+nlohmann::json read_json_or_null(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  if (!f) return nullptr;
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return nlohmann::json::parse(ss.str(), nullptr, /*allow_exceptions=*/false);
+}
+
+// True when every file a record lists is there with its hash.
+bool files_intact(const OutputFolder& out, const nlohmann::json& files) {
+  if (!files.is_object()) return false;
+  for (const auto& [rel, hash] : files.items()) {
+    const fs::path p = out.path(rel);
+    if (!hash.is_string() || !fs::is_regular_file(p) || sha256_file(p) != hash.get<std::string>())
+      return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 int run_dataset_command(int argc, char** argv) {
+  if (argc >= 2 && std::string_view(argv[1]) == "merge")
+    return run_dataset_merge_command(argc - 1, argv + 1);
   DatasetArgs args;
   if (const int rc = parse_command_line("dataset", kUsage, parse_args, argc, argv, args); rc >= 0)
     return rc;
   install_interrupt_handlers();
+  // Without --shard: shard 0 of 1, then the merge.
+  const ShardId shard = args.shard;
+  const bool one_process = !args.sharded;
 
   // Every check of the input comes before the first file.
   FrameJob job = prepare_frame_job(args.job);
@@ -200,35 +296,94 @@ int run_dataset_command(int argc, char** argv) {
   world.people_at(0);  // the crowd's own checks, before any output
   if (interrupted()) return kExitInterruptedBase + interrupted();
 
+  const int length = args.job.last - args.job.first;
+  WorkSplit split;
+  split.first = args.job.first;
+  split.frames = length;
+  split.cameras = int(cameras.size());
+  const long long item_begin = split.begin(shard), item_end = split.end(shard);
+  const std::string job_key = job_fingerprint(args, job);
+
   OutputFolder out(args.out);
-  int stale = out.remove_stale_temporaries(out.path("."));
-  const char* image_ext = args.jpeg ? "jpg" : "png";
-  const auto write_image = [&](const fs::path& rel, const Image<std::uint8_t>& img) {
-    if (args.jpeg)
-      write_jpeg(out.file(rel), img, args.jpeg_quality);
-    else
-      write_png(out.file(rel), img);
+  const fs::path shard_rel = fs::path(kShardsFolder) / shard_folder_name(shard);
+  const std::string shard_label =
+      "shard " + std::to_string(shard.index) + "/" + std::to_string(shard.count);
+  // A record of the same shard made with other options is not this shard's work.
+  if (const nlohmann::json old = read_json_or_null(out.path(shard_rel / "shard.json"));
+      !old.is_null() && (!old.is_object() || old.value("job", "") != job_key)) {
+    if (!one_process)
+      throw Error(out.path(shard_rel / "shard.json").string() +
+                  ": this shard was started with other options (field 'job' differs); use the "
+                  "same options for every shard, or remove " +
+                  out.path(shard_rel).string());
+    fs::remove_all(out.path(shard_rel));
+  }
+  const fs::path items_dir = out.folder(shard_rel / "items");
+  // What an earlier, finished run of this shard recorded: its parts are trusted only while they
+  // still hash as it said. The manifest goes now: it is written again when this run finishes.
+  std::map<std::string, std::string> previous;
+  if (const fs::path m = out.path(shard_rel / kManifestName); fs::is_regular_file(m)) {
+    try {
+      for (ManifestEntry& e : read_manifest(m)) previous[e.path] = e.sha256;
+    } catch (const Error&) {
+      previous.clear();  // unreadable: every part is checked against its own files only
+    }
+    fs::remove(m);
+  }
+  const auto part_intact = [&](const fs::path& rel) -> nlohmann::json {
+    const fs::path p = out.path(rel);
+    if (!fs::is_regular_file(p)) return nullptr;
+    const auto it = previous.find(rel.generic_string());
+    if (it != previous.end() && sha256_file(p) != it->second) return nullptr;
+    nlohmann::json j = read_json_or_null(p);
+    return j.is_object() ? j : nlohmann::json(nullptr);
   };
   {
-    nlohmann::json objects = nlohmann::json::object();
-    for (const auto& [id, name] : world.statics().object_names) objects[std::to_string(id)] = name;
-    write_file_atomic(out.file("objects.json"), objects.dump(2) + "\n");
+    std::error_code ec;
+    fs::path program = fs::read_symlink("/proc/self/exe", ec);
+    if (ec) program = "synmov";
+    nlohmann::json rec;
+    rec["format"] = "synmov-dataset-shard";
+    rec["version"] = 1;
+    rec["shard"] = shard.index;
+    rec["count"] = shard.count;
+    rec["program"] = program.string();
+    rec["cwd"] = fs::current_path().string();
+    rec["args"] = args_without_shard(argc, argv);
+    rec["job"] = job_key;
+    rec["items"] = {item_begin, item_end};
+    nlohmann::json cams = nlohmann::json::array();
+    for (const Camera& c : cameras) cams.push_back(c.id);
+    rec["layout"] = {{"scene", scene.name}, {"cameras", cams},   {"cdnet", args.cdnet},
+                     {"mot", args.mot},     {"coco", args.coco}, {"first", args.job.first},
+                     {"frames", length}};
+    write_file_atomic(out.path(shard_rel / "shard.json"), rec.dump(2) + "\n");
   }
-  const int length = args.job.last - args.job.first;
-  RenderOptions opts;
-  opts.channels = kChannelRgb | kChannelInstance | kChannelLabels;
-  opts.threads = threads;
-  opts.label_boundary_band = args.band;
-  opts.roi_rect = args.job.roi;
-  const bool amodal = args.mot || args.coco;
 
-  // Per camera: the folders, the calibration, the CDnet constants, the accumulating text files.
-  struct CameraOut {
-    std::string mot_gt, mot_amodal, foot;
-    nlohmann::json coco_images = nlohmann::json::array();
-    nlohmann::json coco_annotations = nlohmann::json::array();
+  int stale = out.remove_stale_temporaries(items_dir);
+  stale += out.remove_stale_temporaries(out.path(shard_rel));
+  const char* image_ext = args.jpeg ? "jpg" : "png";
+  // Files this shard writes under their final names, with their hashes, per record.
+  nlohmann::json record_files = nlohmann::json::object();
+  const auto final_file = [&](const fs::path& rel) {
+    const fs::path p = out.file(rel);
+    record_files[rel.generic_string()] = "";  // hashed once written (seal below)
+    return p;
   };
-  std::vector<CameraOut> cam_out(cameras.size());
+  const auto seal = [&]() {
+    for (auto& [rel, hash] : record_files.items()) hash = sha256_file(out.path(rel));
+    nlohmann::json files = std::move(record_files);
+    record_files = nlohmann::json::object();
+    return files;
+  };
+  const auto write_image = [&](const fs::path& rel, const Image<std::uint8_t>& img) {
+    if (args.jpeg)
+      write_jpeg(final_file(rel), img, args.jpeg_quality);
+    else
+      write_png(final_file(rel), img);
+  };
+  // The folders, also for shards that write nothing there: a merge of shards that own no image
+  // of a format still finds the folders one process makes.
   for (const Camera& c : cameras) {
     const fs::path cd = c.id;
     for (const char* sub :
@@ -237,114 +392,139 @@ int run_dataset_command(int argc, char** argv) {
       if ((s.rfind("cdnet", 0) == 0 && !args.cdnet) || (s.rfind("mot", 0) == 0 && !args.mot) ||
           (s.rfind("coco", 0) == 0 && !args.coco))
         continue;
-      stale += out.remove_stale_temporaries(out.folder(cd / sub));
+      // Temporaries in folders shards share are removed by one process only: a shard cannot
+      // tell another machine's live temporary from a dead one (the merge removes the rest).
+      const fs::path dir = out.folder(cd / sub);
+      if (one_process) stale += out.remove_stale_temporaries(dir);
     }
-    stale += out.remove_stale_temporaries(out.folder(cd));
-    if (args.cdnet) {
-      stale += out.remove_stale_temporaries(out.path(cd / "cdnet"));
-      Image<std::uint8_t> roi(c.width, c.height, 1, 255);
-      if (args.job.roi[2] > 0)
-        for (int y = 0; y < c.height; ++y)
-          for (int x = 0; x < c.width; ++x)
-            if (x < args.job.roi[0] || x >= args.job.roi[2] || y < args.job.roi[1] ||
-                y >= args.job.roi[3])
-              roi.at(x, y) = 0;
-      write_bmp(out.file(cd / "cdnet" / "ROI.bmp"), roi);
-      write_file_atomic(out.file(cd / "cdnet" / "temporalROI.txt"),
-                        std::to_string(args.warmup + 1) + " " + std::to_string(length) + "\n");
-      // The empty background: the static scene of the first frame, nobody in it.
-      FrameContent empty;
-      empty.frame = args.job.first;
-      empty.time = args.job.first / scene.fps;
-      RenderOptions bg;
-      bg.channels = kChannelRgb;
-      bg.threads = threads;
-      write_png(out.file(cd / "cdnet" / "background.png"),
-                world.render(*renderer, empty, c, bg).rgb);
-    }
-    if (args.mot) {
-      stale += out.remove_stale_temporaries(out.path(cd / "mot"));
-      write_file_atomic(out.file(cd / "mot" / "seqinfo.ini"),
-                        mot_seqinfo(scene.name + "-" + c.id, scene.fps, length, c.width, c.height,
-                                    std::string(".") + image_ext, args.job.first));
+    if (one_process) stale += out.remove_stale_temporaries(out.folder(cd));
+  }
+  if (one_process) stale += out.remove_stale_temporaries(out.path("."));
+
+  // The files written once, by the owner of item 0.
+  if (split.owns_statics(shard)) {
+    const fs::path rel = shard_rel / "statics.json";
+    const nlohmann::json old = part_intact(rel);
+    if (old.is_null() || !files_intact(out, old.value("files", nlohmann::json()))) {
+      nlohmann::json objects = nlohmann::json::object();
+      for (const auto& [id, name] : world.statics().object_names)
+        objects[std::to_string(id)] = name;
+      write_file_atomic(final_file("objects.json"), objects.dump(2) + "\n");
+      for (const Camera& c : cameras) {
+        const fs::path cd = c.id;
+        if (args.cdnet) {
+          if (one_process) stale += out.remove_stale_temporaries(out.folder(cd / "cdnet"));
+          Image<std::uint8_t> roi(c.width, c.height, 1, 255);
+          if (args.job.roi[2] > 0)
+            for (int y = 0; y < c.height; ++y)
+              for (int x = 0; x < c.width; ++x)
+                if (x < args.job.roi[0] || x >= args.job.roi[2] || y < args.job.roi[1] ||
+                    y >= args.job.roi[3])
+                  roi.at(x, y) = 0;
+          write_bmp(final_file(cd / "cdnet" / "ROI.bmp"), roi);
+          write_file_atomic(final_file(cd / "cdnet" / "temporalROI.txt"),
+                            std::to_string(args.warmup + 1) + " " + std::to_string(length) + "\n");
+          // The empty background: the static scene of the first frame, nobody in it.
+          FrameContent empty;
+          empty.frame = args.job.first;
+          empty.time = args.job.first / scene.fps;
+          RenderOptions bg;
+          bg.channels = kChannelRgb;
+          bg.threads = threads;
+          write_png(final_file(cd / "cdnet" / "background.png"),
+                    world.render(*renderer, empty, c, bg).rgb);
+        }
+        if (args.mot) {
+          if (one_process) stale += out.remove_stale_temporaries(out.folder(cd / "mot"));
+          write_file_atomic(final_file(cd / "mot" / "seqinfo.ini"),
+                            mot_seqinfo(scene.name + "-" + c.id, scene.fps, length, c.width,
+                                        c.height, std::string(".") + image_ext, args.job.first));
+        }
+      }
+      const std::size_t before = out.written().size();
+      stale += write_camera_calibrations(out, cameras);
+      for (std::size_t i = before; i < out.written().size(); ++i)
+        record_files[out.written()[i]] = "";
+      nlohmann::json rec;
+      rec["files"] = seal();
+      write_file_atomic(out.path(rel), rec.dump(1) + "\n");
     }
   }
-  stale += write_camera_calibrations(out, cameras);
   if (stale > 0 && !args.quiet)
     std::fprintf(stderr, "synmov dataset: removed %d temporaries left by an earlier, killed run\n",
                  stale);
 
-  std::map<std::uint32_t, IdentityRecord> identities;
-  std::string people_csv = "frame,time,id,role,group,x,y,vx,vy,heading,anim\n";
-  const auto finish = [&]() {
-    // ids.json: visitors' member index is their rank among their group's ids (ids are given in
-    // the order people enter).
-    std::map<int, std::vector<std::uint32_t>> members;
-    for (const auto& [id, r] : identities)
-      if (r.role == PersonRole::Visitor) members[r.group].push_back(id);
-    nlohmann::json ids = nlohmann::json::object();
-    for (const auto& [id, r] : identities) {
-      nlohmann::json j;
-      j["role"] = role_name(r.role);
-      j["class"] = "person";
-      if (r.role == PersonRole::Visitor) {
-        const auto& m = members[r.group];
-        j["group"] = scene.groups[std::size_t(r.group)].id;
-        j["member"] = int(std::find(m.begin(), m.end(), id) - m.begin());
-        j["leader"] = "invisible (the group's leader is not drawn)";
-      } else {
-        j["placement"] = scene.people[std::size_t(r.placement)].id;
-        j["leader"] = "none";
-      }
-      j["first_frame"] = r.first_frame;
-      j["last_frame"] = r.last_frame;
-      ids[std::to_string(id)] = j;
-    }
-    write_file_atomic(out.file("ids.json"), ids.dump(2) + "\n");
-    write_file_atomic(out.file("people.csv"), people_csv);
-    for (std::size_t k = 0; k < cameras.size(); ++k) {
-      const fs::path cd = cameras[k].id;
-      CameraOut& co = cam_out[k];
-      write_file_atomic(out.file(cd / "foot_points.csv"), "frame,id,u,v,in_image\n" + co.foot);
-      if (args.mot) {
-        write_file_atomic(out.file(cd / "mot" / "gt" / "gt.txt"), co.mot_gt);
-        write_file_atomic(out.file(cd / "mot" / "gt" / "gt_amodal.txt"), co.mot_amodal);
-      }
-      if (args.coco) {
-        nlohmann::json coco;
-        coco["info"] = {{"description", "synmov " + scene.name + " camera " + cameras[k].id},
-                        {"version", "1"}};
-        coco["categories"] = {{{"id", 1}, {"name", "person"}, {"supercategory", "person"}}};
-        coco["images"] = co.coco_images;
-        coco["annotations"] = co.coco_annotations;
-        write_file_atomic(out.file(cd / "coco" / "instances.json"), coco.dump() + "\n");
-      }
-    }
-    out.write_manifest();
+  // What is left to do: items without an intact record, and the people part.
+  const auto item_rel = [&](long long item) {
+    char name[48];
+    std::snprintf(name, sizeof name, "%06d-%03d.json", split.frame_of(item) - split.first + 1,
+                  split.camera_of(item));
+    return shard_rel / "items" / name;
   };
+  std::vector<char> todo(std::size_t(item_end - item_begin), 0);
+  int missing = 0, last_needed = -1;
+  for (long long item = item_begin; item < item_end; ++item) {
+    const nlohmann::json rec = part_intact(item_rel(item));
+    if (!rec.is_null() && files_intact(out, rec.value("files", nlohmann::json()))) continue;
+    todo[std::size_t(item - item_begin)] = 1;
+    ++missing;
+    last_needed = std::max(last_needed, split.frame_of(item));
+  }
+  const int people_from = split.people_from(shard), people_to = split.people_to(shard);
+  const fs::path people_rel = shard_rel / "people.json";
+  bool need_people = true;
+  if (const nlohmann::json p = part_intact(people_rel);
+      !p.is_null() && p.value("from", -1) == people_from && p.value("to", -1) == people_to)
+    need_people = false;
+  if (need_people) last_needed = std::max(last_needed, people_to - 1);
 
-  const int total = length * int(cameras.size());
+  RenderOptions opts;
+  opts.channels = kChannelRgb | kChannelInstance | kChannelLabels;
+  opts.threads = threads;
+  opts.label_boundary_band = args.band;
+  opts.roi_rect = args.job.roi;
+  const bool amodal = args.mot || args.coco;
+
+  std::map<std::uint32_t, IdentityRecord> identities;
+  std::string people_csv;
   Progress progress(!args.quiet);
-  int done = 0, annotation_id = 0;
+  int done = 0;
   const auto t0 = std::chrono::steady_clock::now();
-  for (int f = 0; f < args.job.last; ++f) {
+  const int sim_from = restore_nearest_checkpoint(world, std::max(0, last_needed));
+  for (int f = sim_from; f <= last_needed; ++f) {
     if (interrupted()) break;
+    const bool people_frame = need_people && f >= people_from && f < people_to;
+    // This frame's items of this shard (items of one frame are consecutive).
+    long long lo = std::max(item_begin, (long long)(f - split.first) * split.cameras);
+    long long hi = std::min(item_end, (long long)(f - split.first + 1) * split.cameras);
+    if (f < split.first) lo = hi = 0;
+    bool render_frame = false;
+    for (long long item = lo; item < hi; ++item)
+      render_frame |= todo[std::size_t(item - item_begin)];
+    if (!people_frame && !render_frame) {
+      if (f % std::max(1, int(scene.fps)) == 0)
+        progress.update("simulating to frame " + std::to_string(last_needed), f, last_needed,
+                        "frames");
+      continue;
+    }
     const FrameContent content = world.people_at(f);
-    for (const PersonState& p : content.people) {
-      auto [it, fresh] = identities.try_emplace(p.id);
-      if (fresh) {
-        it->second.role = p.role;
-        it->second.group = p.group;
-        it->second.placement = p.placement;
-        it->second.first_frame = f;
+    if (people_frame) {
+      for (const PersonState& p : content.people) {
+        auto [it, fresh] = identities.try_emplace(p.id);
+        if (fresh) {
+          it->second.role = p.role;
+          it->second.group = p.group;
+          it->second.placement = p.placement;
+          it->second.first_frame = f;
+        }
+        it->second.last_frame = f;
+        people_csv += std::to_string(f) + ',' + fixed(content.time, 6) + ',' +
+                      std::to_string(p.id) + ',' + role_name(p.role) + ',' +
+                      (p.group >= 0 ? scene.groups[std::size_t(p.group)].id : std::string()) + ',' +
+                      fixed(p.position.x, 6) + ',' + fixed(p.position.y, 6) + ',' +
+                      fixed(p.velocity.x, 6) + ',' + fixed(p.velocity.y, 6) + ',' +
+                      fixed(p.heading, 6) + ',' + p.anim + '\n';
       }
-      it->second.last_frame = f;
-      people_csv += std::to_string(f) + ',' + fixed(content.time, 6) + ',' + std::to_string(p.id) +
-                    ',' + role_name(p.role) + ',' +
-                    (p.group >= 0 ? scene.groups[std::size_t(p.group)].id : std::string()) + ',' +
-                    fixed(p.position.x, 6) + ',' + fixed(p.position.y, 6) + ',' +
-                    fixed(p.velocity.x, 6) + ',' + fixed(p.velocity.y, 6) + ',' +
-                    fixed(p.heading, 6) + ',' + p.anim + '\n';
     }
     if (f < args.job.first) {
       if (f % std::max(1, int(scene.fps)) == 0)
@@ -353,35 +533,35 @@ int run_dataset_command(int argc, char** argv) {
       continue;
     }
     const int n = f - args.job.first + 1;  // dataset frame number
-    for (std::size_t k = 0; k < cameras.size(); ++k) {
+    for (long long item = lo; item < hi; ++item) {
       if (interrupted()) break;
+      if (!todo[std::size_t(item - item_begin)]) continue;
+      const std::size_t k = std::size_t(split.camera_of(item));
       const Camera& c = cameras[k];
       const fs::path cd = c.id;
-      CameraOut& co = cam_out[k];
+      std::string foot, mot_gt, mot_amodal;
+      nlohmann::json coco_image, coco_annotations = nlohmann::json::array();
       for (const PersonState& p : content.people) {
-        const glm::dvec3 foot(p.position, 0.0);
-        if (c.to_camera(foot).z <= c.near) continue;
-        const glm::dvec2 uv = c.project(foot);
+        const glm::dvec3 foot_point(p.position, 0.0);
+        if (c.to_camera(foot_point).z <= c.near) continue;
+        const glm::dvec2 uv = c.project(foot_point);
         const bool inside =
             uv.x >= -0.5 && uv.y >= -0.5 && uv.x < c.width - 0.5 && uv.y < c.height - 0.5;
-        co.foot += std::to_string(n) + ',' + std::to_string(p.id) + ',' + fixed(uv.x, 3) + ',' +
-                   fixed(uv.y, 3) + ',' + (inside ? "1" : "0") + '\n';
+        foot += std::to_string(n) + ',' + std::to_string(p.id) + ',' + fixed(uv.x, 3) + ',' +
+                fixed(uv.y, 3) + ',' + (inside ? "1" : "0") + '\n';
       }
       const FrameBuffers fb = world.render(*renderer, content, c, opts);
       if (args.cdnet) {
         write_image(cd / "cdnet" / "input" / numbered("in", n, image_ext), fb.rgb);
-        write_png(out.file(cd / "cdnet" / "groundtruth" / numbered("gt", n, "png")), fb.labels);
+        write_png(final_file(cd / "cdnet" / "groundtruth" / numbered("gt", n, "png")), fb.labels);
       }
       if (args.mot) write_image(cd / "mot" / "img1" / numbered("", n, image_ext), fb.rgb);
       if (args.coco) {
         const std::string name = numbered("", n, image_ext);
         write_image(cd / "coco" / "images" / name, fb.rgb);
-        co.coco_images.push_back({{"id", n},
-                                  {"file_name", "images/" + name},
-                                  {"width", c.width},
-                                  {"height", c.height},
-                                  {"synmov_frame", f},
-                                  {"time", content.time}});
+        coco_image = {{"id", n},           {"file_name", "images/" + name},
+                      {"width", c.width},  {"height", c.height},
+                      {"synmov_frame", f}, {"time", content.time}};
       }
       if (amodal) {
         const std::vector<IdBox> boxes = visible_boxes(fb.instance);
@@ -396,17 +576,16 @@ int run_dataset_command(int argc, char** argv) {
           const auto [bx0, by0, bx1, by1] = m.box;
           if (args.mot) {
             if (vis)
-              co.mot_gt += mot_row(n, m.id, vis->x0 + 1, vis->y0 + 1, vis->x1 - vis->x0,
-                                   vis->y1 - vis->y0, visibility);
+              mot_gt += mot_row(n, m.id, vis->x0 + 1, vis->y0 + 1, vis->x1 - vis->x0,
+                                vis->y1 - vis->y0, visibility);
             // In the visible box's terms: its left is the 1-based index of its leftmost pixel,
             // whose left edge lies at that index - 1.5 (pixel centres at 0-based integers), and
             // its width counts pixels, edge to edge. The amodal box's edges go the same way.
-            co.mot_amodal +=
-                mot_row(n, m.id, bx0 + 1.5, by0 + 1.5, bx1 - bx0, by1 - by0, visibility);
+            mot_amodal += mot_row(n, m.id, bx0 + 1.5, by0 + 1.5, bx1 - bx0, by1 - by0, visibility);
           }
           if (args.coco && vis) {
+            // The annotation's "id" counts over the whole dataset: the merge gives it.
             nlohmann::json a;
-            a["id"] = ++annotation_id;
             a["image_id"] = n;
             a["category_id"] = 1;
             a["iscrowd"] = 0;
@@ -422,30 +601,85 @@ int run_dataset_command(int argc, char** argv) {
                 {"counts", coco_rle(m.mask, m.x0, m.y0, c.width, c.height)}};
             a["amodal_area"] = m.pixels;
             a["amodal_bbox"] = {m.x0, m.y0, m.mask.width, m.mask.height};
-            co.coco_annotations.push_back(std::move(a));
+            coco_annotations.push_back(std::move(a));
           }
         }
       }
+      // The item's record, after its files: its presence says they are whole.
+      nlohmann::json rec;
+      rec["frame"] = f;
+      rec["n"] = n;
+      rec["camera"] = c.id;
+      rec["foot"] = foot;
+      rec["mot_gt"] = mot_gt;
+      rec["mot_amodal"] = mot_amodal;
+      if (args.coco) rec["coco_image"] = coco_image;
+      rec["coco_annotations"] = std::move(coco_annotations);
+      rec["files"] = seal();
+      write_file_atomic(out.path(item_rel(item)), rec.dump() + "\n");
       ++done;
-      progress.update("synmov dataset", done, total, "images", done == total);
+      progress.update("synmov dataset", done, missing, "images", done == missing);
     }
   }
   progress.finish();
-  // Whatever was finished is written whole, with its annotations and manifest.
-  finish();
   if (interrupted()) {
     std::fprintf(stderr,
                  "synmov dataset: interrupted by signal %d after %d of %d images; every file "
-                 "written is complete and in the manifest\n",
-                 interrupted(), done, total);
+                 "written is complete; the same command renders only what is missing\n",
+                 interrupted(), done, missing);
     return kExitInterruptedBase + interrupted();
+  }
+  if (need_people) {
+    nlohmann::json ids = nlohmann::json::array();
+    for (const auto& [id, r] : identities)
+      ids.push_back(
+          {{"id", id},
+           {"role", role_name(r.role)},
+           {"group", r.group},
+           {"group_id", r.group >= 0 ? scene.groups[std::size_t(r.group)].id : ""},
+           {"placement_id", r.placement >= 0 ? scene.people[std::size_t(r.placement)].id : ""},
+           {"first", r.first_frame},
+           {"last", r.last_frame}});
+    nlohmann::json rec;
+    rec["from"] = people_from;
+    rec["to"] = people_to;
+    rec["rows"] = people_csv;
+    rec["identities"] = std::move(ids);
+    write_file_atomic(out.path(people_rel), rec.dump() + "\n");
+  }
+  // The shard's manifest, last: its parts and the final files they list, relative to <out>.
+  {
+    std::map<std::string, std::string> entries;
+    const auto add_part = [&](const fs::path& rel, bool with_files) {
+      entries[rel.generic_string()] = sha256_file(out.path(rel));
+      if (!with_files) return;
+      const nlohmann::json j = read_json_or_null(out.path(rel));
+      for (const auto& [file, hash] : j.at("files").items())
+        entries[file] = hash.get<std::string>();
+    };
+    if (split.owns_statics(shard)) add_part(shard_rel / "statics.json", true);
+    for (long long item = item_begin; item < item_end; ++item) add_part(item_rel(item), true);
+    add_part(people_rel, false);
+    std::string text;
+    for (const auto& [path, hash] : entries) text += hash + "  " + path + "\n";
+    write_file_atomic(out.path(shard_rel / kManifestName), text);
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (!args.quiet)
-    std::printf("synmov dataset: %d frames x %zu cameras in %.2f s (%.1f images/s) -> %s\n", length,
-                cameras.size(), seconds, total / std::max(seconds, 1e-9),
-                args.out.string().c_str());
+  const long long owned = item_end - item_begin;
+  if (one_process) {
+    merge_dataset_shards(args.out);
+    if (!args.quiet)
+      std::printf("synmov dataset: %d frames x %zu cameras in %.2f s (%.1f images/s) -> %s\n",
+                  length, cameras.size(), seconds, done / std::max(seconds, 1e-9),
+                  args.out.string().c_str());
+  } else if (!args.quiet) {
+    std::printf(
+        "synmov dataset: %s: %lld images (%d rendered now, %lld found finished) in %.2f s -> %s; "
+        "when every shard is done: synmov dataset merge %s\n",
+        shard_label.c_str(), owned, done, owned - done, seconds, args.out.string().c_str(),
+        shell_quote(args.out.string()).c_str());
+  }
   return 0;
 }
 

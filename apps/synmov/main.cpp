@@ -22,6 +22,8 @@ constexpr Command kCommands[] = {
     {"dataset", "write CDnet, MOTChallenge and COCO datasets with their ground truth",
      synmov::apps::run_dataset_command},
     {"verify", "check a folder against its manifest.sha256", synmov::apps::run_verify_command},
+    {"slurm", "write (or submit) the Slurm job array of a sharded dataset",
+     synmov::apps::run_slurm_command},
 #ifdef SYNMOV_HAVE_FIELDS
     {"fields", "write interest-field heat maps and leader tours", synmov::apps::run_fields_command},
 #endif

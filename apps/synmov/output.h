@@ -36,6 +36,8 @@ class OutputFolder {
   /// run, merged with the entries of files an earlier run left there. Call once all are
   /// written.
   void write_manifest() const;
+  /// The files recorded by file() so far, relative, '/'-separated, in call order.
+  const std::vector<std::string>& written() const { return written_; }
 
  private:
   std::filesystem::path given_, resolved_;
