@@ -196,7 +196,8 @@ MergeResult merge_dataset_shards(const fs::path& out) {
 
   // Check every shard against its own manifest before reading any part.
   std::vector<std::string> problems;
-  std::vector<std::string> final_files;  // outside .shards, from every shard's manifest
+  // Outside .shards, from every shard's manifest, each just checked against its file.
+  std::vector<ManifestEntry> final_files;
   for (int i = 0; i < count; ++i) {
     const ShardId s{i, count};
     const std::string rel = std::string(kShardsFolder) + "/" + shard_folder_name(s);
@@ -219,7 +220,7 @@ MergeResult merge_dataset_shards(const fs::path& out) {
           else if (sha256_file(p) != e.sha256)
             bad.push_back("damaged " + e.path);
           else if (e.path.rfind(std::string(kShardsFolder) + "/", 0) != 0)
-            final_files.push_back(e.path);
+            final_files.push_back(e);
         }
         if (!bad.empty() && why.empty()) {
           why = bad.front();
@@ -325,7 +326,7 @@ MergeResult merge_dataset_shards(const fs::path& out) {
     j["last_frame"] = r.last;
     ids[std::to_string(id)] = j;
   }
-  std::vector<std::string> written = final_files;
+  std::vector<std::string> written;
   const auto put = [&](const fs::path& rel, const std::string& text) {
     write_file_atomic(folder.file(rel), text);
     written.push_back(rel.generic_string());
@@ -350,11 +351,11 @@ MergeResult merge_dataset_shards(const fs::path& out) {
       put(cd / "coco" / "instances.json", j.dump() + "\n");
     }
   }
-  write_manifest(out, written);
+  write_manifest(out, final_files, written);
   fs::remove_all(root);
   MergeResult r;
   r.shards = count;
-  r.files = written.size();
+  r.files = final_files.size() + written.size();
   return r;
 }
 

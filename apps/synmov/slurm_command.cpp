@@ -49,8 +49,8 @@ SPEC is a JSON object (every field optional except "out"):
   "logs"          folder of the jobs' logs (default: OUT + ".slurm")
   "render"        {"cpus": 2, "mem": "2G", "time": "02:00:00"}: per array task (defaults)
   "merge"         {"cpus": 1, "mem": "1G", "time": "00:30:00"} (defaults)
-The defaults come from bench/shard_bench.sh on a 2-core machine: one task renders about 5
-museum images per second per core at 640x480 and needs well under 1 GB.
+The defaults come from bench/shard/shard_bench.sh (docs/scale-out.md): a task renders about 2.5
+museum images (640x480, every format) per second per core and peaks at about 250 MB.
 
 options:
   --out DIR        write the scripts into DIR instead of printing them
@@ -267,10 +267,11 @@ std::string merge_script(const Plan& p) {
   return s;
 }
 
-std::string submit_script(const std::string& dir) {
+std::string submit_script(const std::string& dir, const std::string& logs) {
+  // sbatch opens the jobs' logs before the scripts run: their folder must exist.
   return "#!/bin/bash\n# Submits the plan: the render array, then the merge after it.\nset -eu\n"
-         "cd " +
-         shell_quote(dir) +
+         "mkdir -p " +
+         shell_quote(logs) + "\ncd " + shell_quote(dir) +
          "\nrender=$(sbatch --parsable render.sbatch)\nrender=${render%%;*}\n"
          "merge=$(sbatch --parsable --dependency=afterok:${render} merge.sbatch)\n"
          "echo \"render array: ${render}\"\necho \"merge: ${merge%%;*}\"\n";
@@ -316,7 +317,7 @@ int run_slurm_command(int argc, char** argv) {
   if (dir.empty()) {
     for (const auto& [name, text] : scripts)
       std::printf("# ---- %s ----\n%s\n", name.c_str(), text.c_str());
-    std::printf("# ---- submit.sh ----\n%s", submit_script(".").c_str());
+    std::printf("# ---- submit.sh ----\n%s", submit_script(".", plan.logs).c_str());
     return 0;
   }
   dir = fs::absolute(dir).lexically_normal().string();
@@ -326,7 +327,7 @@ int run_slurm_command(int argc, char** argv) {
   fs::create_directories(plan.logs, ec);  // sbatch opens the logs before the script runs
   if (ec) throw Error(plan.logs + ": cannot create folder: " + ec.message());
   for (const auto& [name, text] : scripts) write_file_atomic(fs::path(dir) / name, text);
-  write_file_atomic(fs::path(dir) / "submit.sh", submit_script(dir));
+  write_file_atomic(fs::path(dir) / "submit.sh", submit_script(dir, plan.logs));
   fs::permissions(fs::path(dir) / "submit.sh", fs::perms::owner_exec | fs::perms::group_exec,
                   fs::perm_options::add);
   if (!args.submit) {

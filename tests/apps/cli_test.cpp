@@ -479,4 +479,25 @@ TEST_SUITE("apps") {
           std::string::npos);
     CHECK(fs::is_empty(out));
   }
+
+  TEST_CASE("write_manifest writes known hashes as given and hashes only the other files") {
+    const fs::path dir = scratch("manifest_known");
+    write_text(dir / "a.txt", "abc");
+    write_text(dir / "b.txt", "abc");
+    // SHA-256("abc"), FIPS 180-2's example; the known entry for a.txt says another hash (that
+    // of the empty string, also FIPS's): it is written as given, the file is not read.
+    const std::string abc = "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad";
+    const std::string empty = "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855";
+    synmov::write_manifest(dir, {{"a.txt", empty}}, {"b.txt"});
+    std::ifstream f(dir / synmov::kManifestName);
+    const std::string text(std::istreambuf_iterator<char>(f), {});
+    CHECK(text == empty + "  a.txt\n" + abc + "  b.txt\n");
+    const synmov::ManifestCheck c = synmov::verify_manifest(dir);
+    CHECK(c.differing == std::vector<std::string>{"a.txt"});
+    CHECK_THROWS_WITH_AS(synmov::write_manifest(dir, {{"../x", abc}}, {}),
+                         "write_manifest: '../x' is a path with an empty, . or .. part",
+                         synmov::Error);
+    CHECK_THROWS_WITH_AS(synmov::write_manifest(dir, {{"a.txt", "nothex"}}, {}),
+                         "write_manifest: 'a.txt': not a SHA-256", synmov::Error);
+  }
 }

@@ -126,18 +126,22 @@ def test_a_killed_shard_leaves_whole_files_and_its_rerun_completes_the_bytes(tmp
     ref = tree(ref_dir)
     out = tmp_path / "d"
     items = out / ".shards" / "0-of-2" / "items"
+
+    def records():  # finished records; a temporary (".name.tmp-PID.json") is not one
+        return [r for r in items.glob("*.json") if not r.name.startswith(".")]
+
     p = subprocess.Popen([synmov_bin(), "dataset", *longer, "--out", str(out), "--shard", "0/2"])
     deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and len(list(items.glob("*.json"))) < 3:
+    while time.monotonic() < deadline and len(records()) < 3:
         time.sleep(0.01)
     p.send_signal(signal.SIGKILL)
     p.wait(timeout=30)
     assert not (out / ".shards" / "0-of-2" / "manifest.sha256").exists()
     # Every file under its final name that a record lists is whole (its hash is the record's).
-    for rec in items.glob("*.json"):
+    for rec in records():
         for rel, h in json.loads(rec.read_text())["files"].items():
             assert hashlib.sha256((out / rel).read_bytes()).hexdigest() == h
-    done = len(list(items.glob("*.json")))
+    done = len(records())
     assert 3 <= done < 30
     r = run("dataset", *[a for a in longer if a != "--quiet"], "--out", out, "--shard", "0/2")
     assert f"30 images ({30 - done} rendered now, {done} found finished)" in r.stdout

@@ -69,11 +69,22 @@ std::vector<ManifestEntry> read_manifest(const fs::path& manifest) {
 }
 
 void write_manifest(const fs::path& root, const std::vector<std::string>& files) {
+  write_manifest(root, {}, files);
+}
+
+void write_manifest(const fs::path& root, const std::vector<ManifestEntry>& known,
+                    const std::vector<std::string>& files) {
   std::map<std::string, std::string> entries;
   const fs::path existing = root / kManifestName;
   if (fs::exists(existing))
     for (ManifestEntry& e : read_manifest(existing))
       if (fs::is_regular_file(root / e.path)) entries[e.path] = std::move(e.sha256);
+  for (const ManifestEntry& e : known) {
+    if (const char* why = path_problem(e.path))
+      throw Error("write_manifest: '" + e.path + "' is " + why);
+    if (!is_hex(e.sha256)) throw Error("write_manifest: '" + e.path + "': not a SHA-256");
+    entries[e.path] = e.sha256;
+  }
   for (const std::string& p : files) {
     if (const char* why = path_problem(p)) throw Error("write_manifest: '" + p + "' is " + why);
     entries[p] = sha256_file(root / p);

@@ -31,6 +31,11 @@ std::vector<ManifestEntry> read_manifest(const std::filesystem::path& manifest);
 /// manifest. Throws Error naming the file that cannot be hashed.
 void write_manifest(const std::filesystem::path& root, const std::vector<std::string>& files);
 
+/// The same, with `known` entries whose hashes the caller has just checked against the files
+/// (synmov dataset merge verifies every shard's files first), so they are not read again.
+void write_manifest(const std::filesystem::path& root, const std::vector<ManifestEntry>& known,
+                    const std::vector<std::string>& files);
+
 /// What verify_manifest found.
 struct ManifestCheck {
   std::size_t checked = 0;             ///< entries whose file matched
