@@ -187,10 +187,10 @@ MergeResult merge_dataset_shards(const fs::path& out) {
   split.frames = field<int>(layout, "frames", ref_file);
   const auto camera_ids = field<std::vector<std::string>>(layout, "cameras", ref_file);
   split.cameras = int(camera_ids.size());
-  const bool cdnet = field<bool>(layout, "cdnet", ref_file);
+  // CDnet has no accumulated file: its images and statics are in the shards' manifests.
+  (void)field<bool>(layout, "cdnet", ref_file);
   const bool mot = field<bool>(layout, "mot", ref_file);
   const bool coco = field<bool>(layout, "coco", ref_file);
-  (void)cdnet;
   const std::string scene_name = field<std::string>(layout, "scene", ref_file);
   if (split.cameras < 1 || split.frames < 1) throw Error(ref_file.string() + ": empty layout");
 
