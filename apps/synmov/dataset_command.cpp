@@ -304,6 +304,22 @@ int run_dataset_command(int argc, char** argv) {
   const long long item_begin = split.begin(shard), item_end = split.end(shard);
   const std::string job_key = job_fingerprint(args, job);
 
+  // Shards of another split in this folder would make the final merge refuse the folder:
+  // said now, before any output (names sorted: directory order is the file system's).
+  if (const fs::path shards = args.out / kShardsFolder; one_process && fs::is_directory(shards)) {
+    std::vector<std::string> others;
+    for (const auto& e : fs::directory_iterator(shards))
+      if (e.path().filename() != shard_folder_name(shard))
+        others.push_back(e.path().filename().string());
+    std::sort(others.begin(), others.end());
+    if (!others.empty()) {
+      std::string list;
+      for (const std::string& o : others) list += (list.empty() ? "" : ", ") + o;
+      throw Error(shards.string() + ": holds shards of a sharded run (" + list +
+                  "); finish and merge them (synmov dataset merge " +
+                  shell_quote(args.out.string()) + ") or remove " + shards.string());
+    }
+  }
   OutputFolder out(args.out);
   const fs::path shard_rel = fs::path(kShardsFolder) / shard_folder_name(shard);
   const std::string shard_label =
@@ -502,9 +518,14 @@ int run_dataset_command(int argc, char** argv) {
     for (long long item = lo; item < hi; ++item)
       render_frame |= todo[std::size_t(item - item_begin)];
     if (!people_frame && !render_frame) {
-      if (f % std::max(1, int(scene.fps)) == 0)
+      // A frame nobody needs is stepped, not posed, except once a second of scene time: so a
+      // long run-up shows progress and notices a signal (exact either way: posing reads the
+      // crowd, the N = 1 run poses every frame).
+      if (f % std::max(1, int(scene.fps)) == 0) {
+        world.people_at(f);
         progress.update("simulating to frame " + std::to_string(last_needed), f, last_needed,
                         "frames");
+      }
       continue;
     }
     const FrameContent content = world.people_at(f);

@@ -163,6 +163,11 @@ def test_shards_of_other_options_or_splits_are_refused(tmp_path):
     run("dataset", *ARGS, "--out", out, "--shard", "1/3")
     p = run("dataset", "merge", out, check=False)
     assert p.returncode == 1 and "shards of different splits (N = 2, 3)" in p.stderr
+    # One process into a folder with a sharded run's parts: refused before any output.
+    before = tree(out)
+    p = run("dataset", *ARGS, "--out", out, check=False)
+    assert p.returncode == 1 and "holds shards of a sharded run (0-of-2, 1-of-3)" in p.stderr, p.stderr
+    assert tree(out) == before
     for bad in ["2/2", "1", "-1/2", "0/0", "a/b"]:
         p = run("dataset", *ARGS, "--out", tmp_path / "e", "--shard", bad, check=False)
         assert p.returncode == 2 and "--shard" in p.stderr, bad
