@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <limits>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -13,6 +14,7 @@
 #include "output.h"
 #include "synmov/crowd.h"
 #include "synmov/lib.h"
+#include "synmov/world.h"
 
 namespace synmov::apps {
 
@@ -32,6 +34,9 @@ and look, and leave when their time is spent. Writes
                            empty, visitor or placed; the scene's placed people (group and
                            anim empty) walk at their constant velocity)
   <out>/paths.png         top-down paths over the floor plan, one colour per person
+  <out>/checkpoints/frame_NNNNNNNN.ckpt  with --checkpoint-every: exact checkpoints of the
+                          scene's people at frame N (docs/checkpoints.md), from which `synmov
+                          dataset` and World::restore_checkpoint continue bit for bit
 Same scene and seed give bit-identical output on any number of threads.
 
 options:
@@ -41,8 +46,14 @@ options:
                  memory, about 100 bytes a line)
   --threads N    worker threads (default: hardware threads); output does not depend on it
   --out DIR      output folder (default ./out)
+  --checkpoint-every S
+                 also write a checkpoint every S seconds of scene time, in [1e-3, 1e6]: at
+                 frames k * round(S * fps) (at least 1), k >= 1, up to the last frame within
+                 --duration. Checkpoints are of the people as every frame shows them (a World
+                 stepped at 1 / fps, animated), whatever --dt is; this doubles the work
   --quiet        no progress and no summary line
-Ctrl-C (SIGINT) or SIGTERM stops at the next step and writes nothing (exit status 128 + signal).
+Ctrl-C (SIGINT) or SIGTERM stops at the next step and writes no trajectories.csv or paths.png
+(exit status 128 + signal); checkpoints written by then stay (each file is complete).
 )";
 
 struct SimArgs {
@@ -50,6 +61,7 @@ struct SimArgs {
   double duration = 60, dt = 0.04;
   int threads = 0;
   fs::path out = "out";
+  double checkpoint_every = 0;  ///< seconds; 0 = no checkpoints
   bool quiet = false;
 };
 
@@ -74,6 +86,8 @@ SimArgs parse_args(int argc, char** argv) {
     } else if (tok == "--out") {
       a.out = r.value(tok);
       if (a.out.empty()) throw UsageError("--out: empty path");
+    } else if (tok == "--checkpoint-every") {
+      a.checkpoint_every = parse_double(tok, r.value(tok), 1e-3, kMaxSceneSeconds);
     } else if (tok == "--quiet") {
       r.no_value(tok);
       a.quiet = true;
@@ -130,6 +144,36 @@ int run_simulate_command(int argc, char** argv) {
   // Checked before the simulation: it writes nothing when stopped, and refuses a bad --out
   // before minutes of work.
   const OutputFolder out(args.out);
+  // Checkpoints come from a World at the scene's fps (the frames `synmov render` and `synmov
+  // dataset` show), stepped alongside the simulation; no bake: people do not depend on it.
+  std::unique_ptr<World> world;
+  long ckpt_every = 0, ckpt_next = 0, ckpt_last = -1, ckpt_written = 0;
+  fs::path ckpt_dir;
+  if (args.checkpoint_every > 0) {
+    WorldOptions wo;
+    wo.threads = opt.threads;
+    wo.texel_size = 0;
+    wo.bake_cache = "";
+    world = std::make_unique<World>(scene, wo);
+    ckpt_every = std::max(1L, std::lround(args.checkpoint_every * scene.fps));
+    ckpt_next = ckpt_every;
+    ckpt_last = long(std::floor(args.duration * scene.fps + 1e-9));
+  }
+  // Writes the checkpoints of every frame up to scene time t.
+  const auto checkpoints_until = [&](double t) {
+    while (world && ckpt_next <= ckpt_last && double(ckpt_next) <= t * scene.fps + 1e-9) {
+      world->people_at(int(ckpt_next));
+      if (ckpt_written == 0) {  // made at the first checkpoint: a stopped run writes nothing
+        ckpt_dir = out.folder("checkpoints");
+        out.remove_stale_temporaries(ckpt_dir);
+      }
+      char name[40];
+      std::snprintf(name, sizeof name, "frame_%08ld.ckpt", ckpt_next);
+      world->save_checkpoint(out.path(fs::path("checkpoints") / name));
+      ++ckpt_written;
+      ckpt_next += ckpt_every;
+    }
+  };
   Progress progress(!args.quiet);
   std::string csv = "time,id,group,x,y,vx,vy,heading,anim,dominant,role\n";
   std::vector<std::vector<glm::dvec2>> paths;
@@ -181,19 +225,25 @@ int run_simulate_command(int argc, char** argv) {
       progress.finish();
       std::fprintf(stderr,
                    "synmov simulate: interrupted by signal %d at %.9g of %.9g simulated s; "
-                   "nothing written\n",
-                   interrupted(), sim.time(), args.duration);
+                   "%s\n",
+                   interrupted(), sim.time(), args.duration,
+                   ckpt_written == 0 ? "nothing written"
+                                     : ("no trajectories written; the " +
+                                        std::to_string(ckpt_written) + " checkpoints written stay")
+                                           .c_str());
       return kExitInterruptedBase + interrupted();
     }
     sim.step(args.dt);
     progress.update("synmov simulate", sim.time(), double(steps) * args.dt, "simulated s");
     const auto people = rows(sim.time());
+    checkpoints_until(sim.time());
     for (std::size_t i = 0; i < people.size(); ++i)
       for (std::size_t j = i + 1; j < people.size(); ++j) {
         const glm::dvec2 d = people[i].position - people[j].position;
         min_distance = std::min(min_distance, std::sqrt(d.x * d.x + d.y * d.y));
       }
   }
+  checkpoints_until(args.duration);  // frames after the last step's time, within --duration
   progress.finish();
   write_file_atomic(out.path("trajectories.csv"), csv);
   write_png(out.path("paths.png"),
@@ -206,6 +256,7 @@ int run_simulate_command(int argc, char** argv) {
         steps, args.dt, paths.size(), (unsigned long long)st.agent_steps,
         st.agent_steps ? double(st.rays) / double(st.agent_steps) : 0.0,
         (unsigned long long)st.contacts, min_distance, args.out.string().c_str());
+    if (world) std::printf("wrote %ld checkpoints every %ld frames\n", ckpt_written, ckpt_every);
   }
   return 0;
 }

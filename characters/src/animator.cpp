@@ -378,4 +378,124 @@ JointRotations look_at(const glm::dvec3& position, double heading, const glm::dv
   return out;
 }
 
+// ---------------------------------------------------------------------------------------------
+// Checkpoints. The transition pose is stored as it is (not re-evaluated): it is a snapshot of
+// a blended pose that the key frames alone do not give back.
+
+namespace {
+
+void write_pose(BinaryWriter& w, const LocalPose& p) {
+  for (int part = 0; part < 3; ++part) {
+    for (const auto* lists : {&p.positions[part], &p.normals[part]})
+      w.vec(*lists, [](BinaryWriter& w2, const std::vector<glm::vec3>& vs) {
+        w2.vec(vs, [](BinaryWriter& w3, glm::vec3 v) { w3.fvec3(v); });
+      });
+    w.vec(p.tags[part], [](BinaryWriter& w2, const TagFrame& t) {
+      w2.fvec3(t.origin);
+      w2.fquat(t.rotation);
+    });
+  }
+}
+
+LocalPose read_pose(BinaryReader& r) {
+  LocalPose p;
+  auto read_lists = [&r](const char* field) {
+    return r.vec<std::vector<glm::vec3>>(field, 8, [field](BinaryReader& r2) {
+      return r2.vec<glm::vec3>(field, 12, [field](BinaryReader& r3) { return r3.fvec3(field); });
+    });
+  };
+  for (int part = 0; part < 3; ++part) {
+    p.positions[part] = read_lists("transition pose positions");
+    p.normals[part] = read_lists("transition pose normals");
+    p.tags[part] = r.vec<TagFrame>("transition pose tags", 28, [](BinaryReader& r2) {
+      TagFrame t;
+      t.origin = r2.fvec3("transition pose tag origin");
+      t.rotation = r2.fquat("transition pose tag rotation");
+      return t;
+    });
+  }
+  return p;
+}
+
+bool same_shape(const LocalPose& a, const LocalPose& b) {
+  for (int part = 0; part < 3; ++part) {
+    if (a.positions[part].size() != b.positions[part].size() ||
+        a.normals[part].size() != b.normals[part].size() ||
+        a.tags[part].size() != b.tags[part].size())
+      return false;
+    for (std::size_t s = 0; s < a.positions[part].size(); ++s)
+      if (a.positions[part][s].size() != b.positions[part][s].size()) return false;
+    for (std::size_t s = 0; s < a.normals[part].size(); ++s)
+      if (a.normals[part][s].size() != b.normals[part][s].size()) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+void write_character_state(BinaryWriter& w, const CharacterState& s) {
+  w.u8(std::uint8_t(s.anim));
+  w.f64(s.phase);
+  w.f64(s.torso_clock);
+  w.f64(s.legs_yaw);
+  w.f64(s.distance);
+  w.vec3(s.position);
+  w.f64(s.heading);
+  w.vec2(s.velocity);
+  w.fquat(s.joints.torso);
+  w.fquat(s.joints.head);
+  w.boolean(s.in_transition);
+  w.f64(s.transition_elapsed);
+  write_pose(w, s.transition_from);
+}
+
+CharacterState read_character_state(BinaryReader& r) {
+  CharacterState s;
+  const std::size_t at = r.offset();
+  const std::uint8_t anim = r.u8("animation class");
+  if (anim >= kAnimClassCount)
+    r.fail("animation class " + std::to_string(anim) + " is not one of the " +
+               std::to_string(kAnimClassCount) + " classes",
+           at);
+  s.anim = AnimClass(anim);
+  s.phase = r.f64("animation phase");
+  s.torso_clock = r.f64("torso clock");
+  s.legs_yaw = r.f64("legs yaw");
+  s.distance = r.f64("distance walked");
+  s.position = r.vec3("animator position");
+  s.heading = r.f64("animator heading");
+  s.velocity = r.vec2("animator velocity");
+  s.joints.torso = r.fquat("torso joint");
+  s.joints.head = r.fquat("head joint");
+  s.in_transition = r.boolean("in transition");
+  s.transition_elapsed = r.f64("transition elapsed");
+  s.transition_from = read_pose(r);
+  return s;
+}
+
+void Animator::restore(const CharacterState& s) {
+  const auto finite = [](double v) { return std::isfinite(v); };
+  const auto finite_q = [](glm::quat q) {
+    return std::isfinite(q.w) && std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z);
+  };
+  if (int(s.anim) >= kAnimClassCount)
+    throw Error("characters: restored animator state has an unknown animation class");
+  if (!(s.phase >= 0.0 && s.phase <= 1.0) || !finite(s.torso_clock) || !finite(s.legs_yaw) ||
+      !finite(s.distance) || !finite(s.position.x) || !finite(s.position.y) ||
+      !finite(s.position.z) || !finite(s.heading) || !finite(s.velocity.x) ||
+      !finite(s.velocity.y) || !finite(s.transition_elapsed) || !finite_q(s.joints.torso) ||
+      !finite_q(s.joints.head))
+    throw Error(
+        "characters: restored animator state has a non-finite value or a phase outside [0, 1]");
+  if (s.in_transition) {
+    CharacterState probe = s;
+    probe.in_transition = false;
+    probe.transition_from = LocalPose{};
+    if (!same_shape(s.transition_from, evaluate_local_pose(*model_, probe, config_)))
+      throw Error("characters: restored animator state's transition pose does not fit model '" +
+                  model_->name + "'");
+  }
+  state_ = s;
+}
+
 }  // namespace synmov

@@ -109,6 +109,57 @@ void CharacterBridge::pose(const std::vector<std::uint32_t>& ids, std::vector<Me
   }
 }
 
+std::size_t CharacterBridge::size() const {
+  return impl_->cls.size();
+}
+
+bool CharacterBridge::posable(std::uint32_t id) const {
+  return id >= 1 && id <= impl_->animators.size() && impl_->animators[id - 1] != nullptr;
+}
+
+void CharacterBridge::save_state(BinaryWriter& w) const {
+  const Impl& m = *impl_;
+  w.u64(m.cls.size());
+  for (std::size_t k = 0; k < m.cls.size(); ++k) {
+    w.u8(std::uint8_t(m.cls[k]));
+    w.boolean(m.animators[k] != nullptr);
+    if (m.animators[k]) write_character_state(w, m.animators[k]->state());
+  }
+}
+
+void CharacterBridge::load_state(BinaryReader& r) {
+  Impl& m = *impl_;
+  const std::size_t n = r.count("person count", 2);
+  std::vector<AnimClass> cls(n);
+  std::vector<std::unique_ptr<CharacterModel>> models(n);
+  std::vector<std::unique_ptr<Animator>> animators(n);
+  std::vector<double> heights(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    std::size_t at = r.offset();
+    const std::uint8_t c = r.u8("animation class");
+    if (c >= kAnimClassCount) r.fail("animation class " + std::to_string(c) + " is unknown", at);
+    cls[k] = AnimClass(c);
+    const PersonParams pp = draw_person_params(m.seed, std::uint64_t(k + 1));
+    heights[k] = pp.height;
+    at = r.offset();
+    if (!r.boolean("person animated")) continue;
+    if (!m.animate) r.fail("an animated person in a simulation without animation", at);
+    const CharacterState state = read_character_state(r);
+    models[k] = std::make_unique<CharacterModel>(build_procedural_person(pp));
+    animators[k] = std::make_unique<Animator>(*models[k], m.config);
+    try {
+      animators[k]->restore(state);
+    } catch (const Error& e) {
+      r.fail(std::string("person ") + std::to_string(k + 1) + ": " + e.what(), at);
+    }
+  }
+  m.cls = std::move(cls);
+  m.animators.clear();  // animators refer to their models: they go first
+  m.models = std::move(models);
+  m.animators = std::move(animators);
+  m.heights = std::move(heights);
+}
+
 #else  // built without characters/: speed thresholds only (0 idle, 1 walk, 2 run)
 
 struct CharacterBridge::Impl {
@@ -135,6 +186,26 @@ std::string CharacterBridge::anim_name(std::uint32_t id) const {
 void CharacterBridge::pose(const std::vector<std::uint32_t>&, std::vector<Mesh>&,
                            std::vector<Material>&) const {
   throw Error("crowd: this build has no characters/ module, so it cannot pose people");
+}
+std::size_t CharacterBridge::size() const {
+  return impl_->cls.size();
+}
+bool CharacterBridge::posable(std::uint32_t) const {
+  return false;
+}
+void CharacterBridge::save_state(BinaryWriter& w) const {
+  w.u64(impl_->cls.size());
+  for (int c : impl_->cls) w.u8(std::uint8_t(c));
+}
+void CharacterBridge::load_state(BinaryReader& r) {
+  const std::size_t n = r.count("person count", 1);
+  std::vector<int> cls(n);
+  for (int& c : cls) {
+    const std::size_t at = r.offset();
+    c = r.u8("animation class");
+    if (c > 2) r.fail("animation class " + std::to_string(c) + " is unknown", at);
+  }
+  impl_->cls = std::move(cls);
 }
 
 #endif

@@ -36,6 +36,15 @@ class CharacterBridge {
   /// Appends the posed meshes of `ids` (needs animate). Throws Error otherwise.
   void pose(const std::vector<std::uint32_t>& ids, std::vector<Mesh>& dynamic,
             std::vector<Material>& materials) const;
+  /// People added so far (the largest id).
+  std::size_t size() const;
+  /// Whether person `id` can be posed (added, not removed, and animated).
+  bool posable(std::uint32_t id) const;
+  /// Checkpoints: per person the class and, while animated, the animator state.
+  void save_state(BinaryWriter& out) const;
+  /// Rebuilds the saved people's models from the seed (draw_person_params) and gives their
+  /// animators the saved state. Throws Error (BinaryReader's message) when the bytes do not fit.
+  void load_state(BinaryReader& in);
 
  private:
   struct Impl;

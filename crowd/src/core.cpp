@@ -221,6 +221,32 @@ glm::dvec2 LeaderTrail::at(std::uint64_t seq) const {
   return ring_[seq % ring_.size()];
 }
 
+void LeaderTrail::save_state(BinaryWriter& w) const {
+  w.vec(ring_, [](BinaryWriter& w2, glm::dvec2 p) { w2.vec2(p); });
+  w.u64(next_seq_);
+  w.u64(count_);
+}
+
+void LeaderTrail::load_state(BinaryReader& r) {
+  std::size_t at = r.offset();
+  std::vector<glm::dvec2> ring =
+      r.vec<glm::dvec2>("trail positions", 16, [](BinaryReader& r2) { return r2.vec2("trail"); });
+  if (ring.size() != ring_.size())
+    r.fail("a trail of " + std::to_string(ring.size()) + " positions for a capacity of " +
+               std::to_string(ring_.size()),
+           at);
+  at = r.offset();
+  const std::uint64_t next = r.u64("trail next sequence number");
+  const std::uint64_t count = r.u64("trail count");
+  if (count > ring.size() || count > next || (count == 0 && next != 0))
+    r.fail("trail count " + std::to_string(count) + " does not fit " + std::to_string(next) +
+               " records in " + std::to_string(ring.size()) + " slots",
+           at);
+  ring_ = std::move(ring);
+  next_seq_ = next;
+  count_ = count;
+}
+
 void AgentArrays::resize(std::size_t n) {
   for (auto* v : {&x, &y, &vx, &vy, &heading, &ax, &ay, &pref_speed, &ox, &oy}) v->resize(n);
   group.resize(n);
@@ -342,6 +368,123 @@ std::uint32_t CrowdCore::add_agent(glm::dvec2 p, glm::dvec2 v, int group, double
 
 void CrowdCore::deactivate(std::size_t agent) {
   active_.at(agent) = 0;
+}
+
+namespace {
+
+void write_stats(BinaryWriter& w, const StepStats& s) {
+  w.u64(s.agent_steps);
+  w.u64(s.rays);
+  w.u64(s.contacts);
+  w.u64(s.candidates);
+  w.f64(s.embree_seconds);
+}
+
+StepStats read_stats(BinaryReader& r) {
+  StepStats s;
+  s.agent_steps = r.u64("step statistics");
+  s.rays = r.u64("step statistics");
+  s.contacts = r.u64("step statistics");
+  s.candidates = r.u64("step statistics");
+  s.embree_seconds = r.f64("step statistics");
+  return s;
+}
+
+}  // namespace
+
+void CrowdCore::save_state(BinaryWriter& w) const {
+  const std::size_t n = a_.size();
+  w.u64(n);
+  for (const auto* v :
+       {&a_.x, &a_.y, &a_.vx, &a_.vy, &a_.heading, &a_.ax, &a_.ay, &a_.pref_speed, &a_.ox, &a_.oy})
+    for (double d : *v) w.f64(d);
+  for (std::size_t i = 0; i < n; ++i) {
+    w.i32(a_.group[i]);
+    w.u32(a_.id[i]);
+    w.u64(a_.trail_seq[i]);
+    w.u8(a_.contact[i]);
+    w.u32(a_.rays[i]);
+    w.u8(active_[i]);
+  }
+  w.u64(groups_.size());
+  for (const Group& g : groups_) {
+    g.trail.save_state(w);
+    w.vec2(g.drive.leader);
+    w.boolean(g.drive.standing);
+    w.boolean(g.drive.look_at.has_value());
+    if (g.drive.look_at) w.vec3(*g.drive.look_at);
+  }
+  write_stats(w, last_);
+  write_stats(w, total_);
+  w.f64(time_);
+}
+
+void CrowdCore::load_state(BinaryReader& r) {
+  // Per agent: 10 doubles, then group, id, trail_seq, contact, rays and active.
+  constexpr std::size_t kAgentBytes = 10 * 8 + 4 + 4 + 8 + 1 + 4 + 1;
+  const std::size_t n = r.count("agent count", kAgentBytes);
+  AgentArrays a;
+  a.resize(n);
+  std::vector<std::uint8_t> active(n);
+  for (auto* v : {&a.x, &a.y, &a.vx, &a.vy, &a.heading, &a.ax, &a.ay, &a.pref_speed, &a.ox, &a.oy})
+    for (double& d : *v) {
+      const std::size_t at = r.offset();
+      d = r.f64("agent state");
+      if (!std::isfinite(d)) r.fail("agent state is not finite", at);
+    }
+  std::vector<std::size_t> group_at(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    group_at[i] = r.offset();
+    a.group[i] = r.i32("agent group");
+    const std::size_t at = r.offset();
+    a.id[i] = r.u32("agent id");
+    if (a.id[i] != i + 1)
+      r.fail("agent " + std::to_string(i) + " has id " + std::to_string(a.id[i]) + ", not " +
+                 std::to_string(i + 1),
+             at);
+    a.trail_seq[i] = r.u64("agent trail position");
+    a.contact[i] = r.u8("agent contact flags");
+    a.rays[i] = r.u32("agent rays");
+    active[i] = std::uint8_t(r.boolean("agent active"));
+  }
+  std::size_t at = r.offset();
+  const std::size_t ng = r.count("group count", 16 + 8 + 8 + 16 + 2);
+  std::vector<Group> groups;
+  for (std::size_t g = 0; g < ng; ++g) {
+    Group gr{LeaderTrail(params_.trail_capacity, params_.trail_spacing), GroupDrive{}};
+    gr.trail.load_state(r);
+    at = r.offset();
+    gr.drive.leader = r.vec2("group leader");
+    if (!std::isfinite(gr.drive.leader.x) || !std::isfinite(gr.drive.leader.y))
+      r.fail("group leader position is not finite", at);
+    if (gr.trail.empty()) r.fail("group trail is empty", at);
+    gr.drive.standing = r.boolean("group standing");
+    if (r.boolean("group looks at")) gr.drive.look_at = r.vec3("group look-at point");
+    groups.push_back(std::move(gr));
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    if (a.group[i] < 0 || std::size_t(a.group[i]) >= ng)
+      r.fail("agent " + std::to_string(i) + " is in group " + std::to_string(a.group[i]) + " of " +
+                 std::to_string(ng),
+             group_at[i]);
+  const StepStats last = read_stats(r);
+  const StepStats total = read_stats(r);
+  at = r.offset();
+  const double time = r.f64("crowd time");
+  if (!std::isfinite(time)) r.fail("crowd time is not finite", at);
+  a_ = std::move(a);
+  next_ = AgentArrays{};
+  active_ = std::move(active);
+  groups_ = std::move(groups);
+  last_ = last;
+  total_ = total;
+  time_ = time;
+}
+
+void CrowdCore::set_interest_gradient(int group, std::function<glm::dvec2(glm::dvec2)> gradient) {
+  if (group < 0 || group >= int(groups_.size()))
+    throw Error("crowd: set_interest_gradient: unknown group " + std::to_string(group));
+  groups_[std::size_t(group)].drive.interest_gradient = std::move(gradient);
 }
 
 std::string CrowdCore::state_hash() const {

@@ -103,6 +103,33 @@ std::function<glm::dvec2(glm::dvec2)> LeaderSource::interest_gradient(std::size_
   return [f, i, eta](glm::dvec2 p) { return f->interest_gradient(i, eta, p); };
 }
 
+bool LeaderSource::started(std::size_t g) const {
+  return impl_->leaders.at(g) != nullptr;
+}
+
+void LeaderSource::save_state(BinaryWriter& w) const {
+  w.u64(impl_->leaders.size());
+  for (const auto& l : impl_->leaders) {
+    w.boolean(l != nullptr);
+    if (l) l->save_state(w);
+  }
+}
+
+void LeaderSource::load_state(BinaryReader& r) {
+  const std::size_t at = r.offset();
+  const std::uint64_t n = r.u64("leader count");
+  if (n != impl_->leaders.size())
+    r.fail(std::to_string(n) + " leaders for a scene of " + std::to_string(impl_->leaders.size()) +
+               " groups",
+           at);
+  for (std::size_t g = 0; g < impl_->leaders.size(); ++g) {
+    impl_->leaders[g].reset();
+    if (!r.boolean("leader started")) continue;
+    start(g);
+    impl_->leaders[g]->load_state(r);
+  }
+}
+
 #else  // built without fields/
 
 struct LeaderSource::Impl {};
@@ -125,6 +152,11 @@ LeaderState LeaderSource::state(std::size_t) const {
 std::function<glm::dvec2(glm::dvec2)> LeaderSource::interest_gradient(std::size_t) const {
   return {};
 }
+bool LeaderSource::started(std::size_t) const {
+  return false;
+}
+void LeaderSource::save_state(BinaryWriter&) const {}
+void LeaderSource::load_state(BinaryReader&) {}
 
 #endif
 

@@ -51,6 +51,13 @@ class LeaderSource {
   /// grad E_I of group g's current dominant exhibit (empty when none). The function holds a
   /// snapshot of the interest, so later steps do not change it: pure and thread-safe.
   std::function<glm::dvec2(glm::dvec2)> interest_gradient(std::size_t g) const;
+  /// Whether group g's leader has been started.
+  bool started(std::size_t g) const;
+  /// Checkpoints: per group whether its leader has started, and its state (fields::Leader).
+  void save_state(BinaryWriter& out) const;
+  /// Starts the saved leaders afresh from the scene and gives them their saved state. Throws
+  /// Error (BinaryReader's message) when the bytes do not fit the scene.
+  void load_state(BinaryReader& in);
 
  private:
   struct Impl;

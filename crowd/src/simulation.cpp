@@ -201,6 +201,91 @@ void CrowdSimulation::step(double dt) {
   }
 }
 
+void CrowdSimulation::save_state(BinaryWriter& w) const {
+  const Impl& m = *impl_;
+  w.f64(m.time);
+  w.u64(m.groups.size());
+  for (const Impl::G& g : m.groups) {
+    w.boolean(g.spawned);
+    w.boolean(g.left);
+    w.i32(g.core_group);
+    w.vec(g.members, [](BinaryWriter& w2, std::size_t i) { w2.u64(i); });
+  }
+  w.vec(m.agent_scene_group, [](BinaryWriter& w2, int g) { w2.i32(g); });
+  m.core->save_state(w);
+  m.leaders->save_state(w);
+  m.chars->save_state(w);
+}
+
+void CrowdSimulation::load_state(BinaryReader& r) {
+  Impl& m = *impl_;
+  std::size_t at = r.offset();
+  const double time = r.f64("simulation time");
+  if (!std::isfinite(time) || time < 0) r.fail("simulation time is not finite and >= 0", at);
+  at = r.offset();
+  const std::uint64_t ng = r.u64("group count");
+  if (ng != m.scene.groups.size())
+    r.fail(std::to_string(ng) + " groups for a scene of " + std::to_string(m.scene.groups.size()),
+           at);
+  std::vector<Impl::G> groups(m.scene.groups.size());
+  std::vector<std::size_t> group_at(groups.size());
+  for (Impl::G& g : groups) {
+    group_at[std::size_t(&g - groups.data())] = r.offset();
+    g.spawned = r.boolean("group entered");
+    g.left = r.boolean("group left");
+    g.core_group = r.i32("group core index");
+    g.members = r.vec<std::size_t>(
+        "group members", 8, [](BinaryReader& r2) { return std::size_t(r2.u64("group member")); });
+  }
+  std::vector<int> agent_group =
+      r.vec<int>("agent groups", 4, [](BinaryReader& r2) { return r2.i32("agent group"); });
+  m.core->load_state(r);
+  at = r.offset();
+  m.leaders->load_state(r);
+  const std::size_t chars_at = r.offset();
+  m.chars->load_state(r);
+  // The parts must agree with each other: every index used later is checked here.
+  const auto& A = m.core->agents();
+  const std::size_t n = A.size();
+  if (agent_group.size() != n || m.chars->size() != n)
+    r.fail("the crowd has " + std::to_string(n) + " agents, its groups list " +
+               std::to_string(agent_group.size()) + " and its characters " +
+               std::to_string(m.chars->size()),
+           chars_at);
+  std::vector<int> owner(n, -1);
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    const Impl::G& grp = groups[g];
+    const bool ok_core = grp.spawned ? grp.core_group >= 0 && grp.core_group < m.core->group_count()
+                                     : grp.core_group == -1 && grp.members.empty() && !grp.left;
+    if (!ok_core || grp.spawned != m.leaders->started(g))
+      r.fail("group " + std::to_string(g) + " is inconsistent (entered, core group, leader)",
+             group_at[g]);
+    for (std::size_t i : grp.members) {
+      if (i >= n || owner[i] != -1 || agent_group[i] != int(g) || A.group[i] != grp.core_group)
+        r.fail("group " + std::to_string(g) + " lists agent " + std::to_string(i) +
+                   " that is not its own",
+               group_at[g]);
+      owner[i] = int(g);
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (owner[i] < 0) r.fail("agent " + std::to_string(i) + " belongs to no group", chars_at);
+    if (m.core->active(i) && m.opt.animate && !m.chars->posable(A.id[i]))
+      r.fail("present person " + std::to_string(A.id[i]) + " has no animator", chars_at);
+  }
+  m.time = time;
+  m.groups = std::move(groups);
+  m.agent_scene_group = std::move(agent_group);
+  // What the last step gave the core from the leaders, rebuilt from them: the leaders have not
+  // moved since (their state is the one LeaderSource::state and interest_gradient read).
+  for (std::size_t g = 0; g < m.groups.size(); ++g) {
+    Impl::G& grp = m.groups[g];
+    if (!grp.spawned) continue;
+    grp.leader = m.leaders->state(g);
+    if (!grp.left) m.core->set_interest_gradient(grp.core_group, m.leaders->interest_gradient(g));
+  }
+}
+
 std::vector<AgentView> CrowdSimulation::agents() const {
   const Impl& m = *impl_;
   const auto& A = m.core->agents();

@@ -350,6 +350,48 @@ void Leader::step(double dt) {
   t_ += dt;
 }
 
+void Leader::save_state(BinaryWriter& w) const {
+  w.f64s(eta_);
+  w.f64(t_);
+  w.vec2(x_);
+  w.i32(dominant_);
+  w.u8(std::uint8_t(mode_));
+  w.u64(plan_pos_);
+}
+
+void Leader::load_state(BinaryReader& r) {
+  std::size_t at = r.offset();
+  std::vector<double> eta = r.f64s("leader interest");
+  if (eta.size() != eta_.size())
+    r.fail("leader of group '" + group_.id + "' has " + std::to_string(eta.size()) +
+               " interests, the scene " + std::to_string(eta_.size()) + " exhibits",
+           at);
+  const double t = r.f64("leader time");
+  const glm::dvec2 x = r.vec2("leader position");
+  at = r.offset();
+  const int dominant = r.i32("leader dominant exhibit");
+  if (dominant < -1 || dominant >= int(eta_.size()))
+    r.fail("leader dominant exhibit " + std::to_string(dominant) + " is out of range", at);
+  at = r.offset();
+  const std::uint8_t mode = r.u8("leader mode");
+  if (mode > std::uint8_t(LeaderMode::Left))
+    r.fail("leader mode " + std::to_string(mode) + " is not a mode", at);
+  at = r.offset();
+  const std::uint64_t pos = r.u64("leader tour position");
+  if (pos > plan_.order.size())
+    r.fail("leader tour position " + std::to_string(pos) + " is past its tour", at);
+  if (!std::isfinite(t) || !std::isfinite(x.x) || !std::isfinite(x.y))
+    r.fail("leader time or position is not finite", at);
+  if (LeaderMode(mode) == LeaderMode::Visiting && dominant < 0)
+    r.fail("a visiting leader has no dominant exhibit", at);
+  eta_ = std::move(eta);
+  t_ = t;
+  x_ = x;
+  dominant_ = dominant;
+  mode_ = LeaderMode(mode);
+  plan_pos_ = std::size_t(pos);
+}
+
 std::vector<LeaderSample> simulate_leader(const MuseumFields& fields, const Scene& scene,
                                           const VisitorGroup& group, double duration, double dt,
                                           const InterestParams& params) {

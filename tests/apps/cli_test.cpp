@@ -20,6 +20,7 @@
 #include <vector>
 
 #include <synmov/lib.h>
+#include <synmov/world.h>
 
 namespace fs = std::filesystem;
 
@@ -189,6 +190,30 @@ TEST_SUITE("apps") {
     CHECK(csv[0].rfind("time,id,group,x,y,vx,vy,heading,anim,dominant", 0) == 0);
     CHECK(std::count(csv[0].begin(), csv[0].end(), '\n') > 10);
     CHECK(csv[0] == csv[1]);
+  }
+
+  TEST_CASE("simulate --checkpoint-every writes the World's checkpoints at whole frames") {
+    const fs::path dir = scratch("simulate_checkpoints");
+    const fs::path out = dir / "out";
+    // --dt 0.1 is not the museum's 1 / 25 s: checkpoints are of World frames all the same.
+    const Run r = run_synmov(
+        "simulate --duration 4.1 --dt 0.1 --checkpoint-every 1.5 --threads 2 "
+        "--out " +
+        out.string());
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    CHECK(r.output.find("wrote 2 checkpoints every 38 frames") != std::string::npos);
+    // round(1.5 * 25) = 38 frames; frames 38 and 76 lie within 4.1 s, 114 does not.
+    CHECK(fs::exists(out / "checkpoints" / "frame_00000038.ckpt"));
+    CHECK(fs::exists(out / "checkpoints" / "frame_00000076.ckpt"));
+    CHECK(!fs::exists(out / "checkpoints" / "frame_00000114.ckpt"));
+    synmov::World fresh(synmov::builtin_museum(), synmov::WorldOptions{true, 1});
+    CHECK(fresh.restore_checkpoint(out / "checkpoints" / "frame_00000076.ckpt") == 76);
+    synmov::World own(synmov::builtin_museum(), synmov::WorldOptions{true, 1});
+    own.people_at(76);
+    CHECK(fresh.checkpoint() == own.checkpoint());
+    const Run bad = run_synmov("simulate --checkpoint-every 0 --out " + out.string());
+    CHECK(bad.exit_code == 2);
   }
 }
 

@@ -5,6 +5,7 @@ synmov_test(lib_test
     detmath_test.cpp
     floor_plan_test.cpp
     lens_test.cpp
+    binary_io_test.cpp
     parallel_test.cpp
     scene_loader_test.cpp
     static_geometry_test.cpp

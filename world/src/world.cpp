@@ -7,26 +7,12 @@
 #include <cstdint>
 
 #include "lens.h"
-#include "synmov/characters.h"
-#ifdef SYNMOV_WORLD_HAVE_CROWD
-#include "synmov/crowd.h"
-#endif
+#include "people.h"
 #ifdef SYNMOV_WORLD_HAVE_LIGHT
 #include "synmov/light.h"
 #endif
 
 namespace synmov {
-
-// The simulation state of `frame`; rebuilt from frame 0 when an earlier frame is asked for.
-struct World::People {
-  int frame = -1;  ///< frame the state below describes; -1 = not started
-#ifdef SYNMOV_WORLD_HAVE_CROWD
-  std::unique_ptr<crowd::CrowdSimulation> crowd;
-#endif
-  std::vector<CharacterModel> models;  ///< one per placement
-  std::vector<Animator> animators;
-  std::vector<std::uint16_t> ids;
-};
 
 namespace {
 
@@ -89,6 +75,32 @@ bool World::visitor_groups_simulated() const {
 #endif
 }
 
+std::unique_ptr<World::People> World::start_people() const {
+  auto people = std::make_unique<People>();
+#ifdef SYNMOV_WORLD_HAVE_CROWD
+  if (!scene_.groups.empty()) {
+    crowd::SimulationOptions so;
+    so.threads = options_.threads;
+    people->crowd = std::make_unique<crowd::CrowdSimulation>(scene_, &statics(), so);
+  }
+#endif
+  // Placed people's ids follow the crowd's whether or not the crowd is simulated, so they do
+  // not depend on the build.
+  people->models.reserve(scene_.people.size());
+  for (std::size_t i = 0; i < scene_.people.size(); ++i) {
+    const std::uint16_t id = std::uint16_t(scene_.placed_person_id(i));
+    people->models.push_back(build_procedural_person(draw_person_params(scene_.seed, id)));
+    people->ids.push_back(id);
+  }
+  // Animators keep a reference to their model: made after `models` stops growing.
+  for (std::size_t i = 0; i < scene_.people.size(); ++i) {
+    people->animators.emplace_back(people->models[i]);
+    people->animators.back().reset(placement_input(scene_.people[i], 0.0));
+  }
+  people->frame = 0;
+  return people;
+}
+
 FrameContent World::people_at(int frame) {
   SYNMOV_INVARIANT(frame >= 0, "frame_index_non_negative");
   FrameContent c;
@@ -96,30 +108,7 @@ FrameContent World::people_at(int frame) {
   c.time = frame / scene_.fps;
   if (!options_.people) return c;
   const double dt = 1.0 / scene_.fps;
-  if (!people_ || people_->frame > frame) {
-    people_ = std::make_unique<People>();
-#ifdef SYNMOV_WORLD_HAVE_CROWD
-    if (!scene_.groups.empty()) {
-      crowd::SimulationOptions so;
-      so.threads = options_.threads;
-      people_->crowd = std::make_unique<crowd::CrowdSimulation>(scene_, &statics(), so);
-    }
-#endif
-    // Placed people's ids follow the crowd's whether or not the crowd is simulated, so they do
-    // not depend on the build.
-    people_->models.reserve(scene_.people.size());
-    for (std::size_t i = 0; i < scene_.people.size(); ++i) {
-      const std::uint16_t id = std::uint16_t(scene_.placed_person_id(i));
-      people_->models.push_back(build_procedural_person(draw_person_params(scene_.seed, id)));
-      people_->ids.push_back(id);
-    }
-    // Animators keep a reference to their model: made after `models` stops growing.
-    for (std::size_t i = 0; i < scene_.people.size(); ++i) {
-      people_->animators.emplace_back(people_->models[i]);
-      people_->animators.back().reset(placement_input(scene_.people[i], 0.0));
-    }
-    people_->frame = 0;
-  }
+  if (!people_ || people_->frame > frame) people_ = start_people();
   while (people_->frame < frame) {
     ++people_->frame;
 #ifdef SYNMOV_WORLD_HAVE_CROWD

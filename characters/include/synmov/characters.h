@@ -255,6 +255,11 @@ class Animator {
   void reset(const CharacterInput& input);
   /// Advances by dt seconds (> 0, finite) to the new input. Throws Error on non-finite input.
   void step(const CharacterInput& input, double dt);
+  /// Continues from `state` (a checkpoint's, read_character_state): later steps are bit for bit
+  /// those of the animator that state was saved from. Throws Error when the state does not fit
+  /// this animator's model (class out of range, non-finite values, a transition pose of other
+  /// sizes than the model's).
+  void restore(const CharacterState& state);
   const CharacterState& state() const { return state_; }
   const CharacterModel& model() const { return *model_; }
   const AnimatorConfig& config() const { return config_; }
@@ -264,6 +269,12 @@ class Animator {
   AnimatorConfig config_;
   CharacterState state_;
 };
+
+/// Checkpoints (docs/checkpoints.md): every field of `state`, bit for bit (binary_io.h).
+void write_character_state(BinaryWriter& out, const CharacterState& state);
+/// Reads what write_character_state wrote; throws Error (BinaryReader's message) when truncated
+/// or malformed. Whether it fits a model is Animator::restore's check.
+CharacterState read_character_state(BinaryReader& in);
 
 /// Part-frame pose for a state (key frames interpolated, blended from the temporary key frame
 /// during a transition).

@@ -189,6 +189,11 @@ class LeaderTrail {
   std::uint64_t oldest_seq() const { return next_seq_ - count_; }
   /// Position with sequence number seq, clamped into [oldest, newest].
   glm::dvec2 at(std::uint64_t seq) const;
+  /// Checkpoints: the remembered positions and sequence numbers, bit for bit.
+  void save_state(BinaryWriter& out) const;
+  /// Continues from save_state of a trail of the same capacity. Throws Error when it does not
+  /// fit (other capacity, more remembered than recorded).
+  void load_state(BinaryReader& in);
 
  private:
   std::vector<glm::dvec2> ring_;
@@ -270,6 +275,20 @@ class CrowdCore {
   /// SHA-256 of the bytes of x, y, vx, vy, heading (for thread-independence checks).
   std::string state_hash() const;
 
+  /// Checkpoints (docs/checkpoints.md): every agent array, which agents are active, each
+  /// group's trail and drive, the time and the step statistics, bit for bit. Not stored: a
+  /// drive's interest_gradient (a function; the owner sets it again with
+  /// set_interest_gradient), the obstacles, rays and parameters (given to the constructor) and
+  /// the neighbour grid (rebuilt every substep).
+  void save_state(BinaryWriter& out) const;
+  /// Replaces this core's state by a save_state of a core with the same obstacles, rays,
+  /// parameters and seed: later steps are bit for bit those of the saved core, on any number of
+  /// threads. Throws Error (BinaryReader's message) when the bytes are truncated or do not fit
+  /// (a group index out of range, a trail of another capacity, non-finite state).
+  void load_state(BinaryReader& in);
+  /// Sets a group's interest gradient alone (no trail record, unlike set_drive).
+  void set_interest_gradient(int group, std::function<glm::dvec2(glm::dvec2)> gradient);
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
@@ -340,6 +359,16 @@ class CrowdSimulation {
   /// Posed world meshes of every present person (instance_id = person id), for rendering.
   void posed_meshes(std::vector<Mesh>& dynamic, std::vector<Material>& dynamic_materials) const;
   const CrowdCore& core() const;
+
+  /// Checkpoints (docs/checkpoints.md): the core's state, which groups have entered and left,
+  /// their members and leaders (interest left, tour progress), the time and every person's
+  /// animation state, bit for bit. The obstacles, rays, interest fields and character models
+  /// are rebuilt from the scene, not stored.
+  void save_state(BinaryWriter& out) const;
+  /// Replaces the state of this simulation (made from the same scene and options, any thread
+  /// count) by a save_state: later steps are bit for bit those of the saved simulation. Throws
+  /// Error (BinaryReader's message) when the bytes are truncated or do not fit the scene.
+  void load_state(BinaryReader& in);
 
  private:
   struct Impl;

@@ -374,6 +374,15 @@ class Leader {
   std::span<const double> interest() const { return eta_; }
   const TourPlan& plan() const { return plan_; }
 
+  /// Checkpoints (docs/checkpoints.md): what steps change, bit for bit (interest left, time,
+  /// position, dominant exhibit, mode, tour progress). The rest (fruition rates, the tour plan,
+  /// the exit door) is what the constructor builds from the scene.
+  void save_state(BinaryWriter& out) const;
+  /// Continues from save_state of a leader of the same group of the same scene: later steps
+  /// are bit for bit those of the saved leader. Throws Error (BinaryReader's message) when the
+  /// bytes are truncated or do not fit this leader (exhibit count, mode, indices).
+  void load_state(BinaryReader& in);
+
  private:
   void choose_target();
   const MuseumFields* fields_;

@@ -16,8 +16,10 @@
 
 #include <array>
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "synmov/lib.h"
@@ -130,6 +132,34 @@ class World {
   FrameBuffers render(Renderer& renderer, int frame, const Camera& camera,
                       const RenderOptions& options);
 
+  // Exact checkpoints (docs/checkpoints.md). A checkpoint holds the people's state at the last
+  // frame people_at produced: a World of the same scene that restores it and is then asked for
+  // a later frame produces it byte for byte as the World that saved it does, whatever either's
+  // thread count. File: "SYNMOVCK", u32 format version, the scene key (checkpoint_key), i64
+  // frame, u64 payload size, payload, sha256 (64 hex characters) of everything before it.
+
+  /// Checkpoint format version this build writes and reads.
+  static constexpr std::uint32_t kCheckpointVersion = 1;
+  /// sha256 (hex) of what the people depend on: the scene's content except cameras, name and
+  /// source (seed, fps, plan, exhibits, lights, groups, placements), WorldOptions::people and
+  /// whether this build simulates visitor groups. A checkpoint of another key is refused.
+  std::string checkpoint_key() const;
+  /// The frame the people state describes (the last frame people_at produced), -1 before any.
+  int people_frame() const;
+  /// The checkpoint's bytes. Throws Error when there is no state to save (people_at never
+  /// called, or WorldOptions::people is false).
+  std::string checkpoint() const;
+  /// checkpoint() written to `file` atomically (a temporary, then a rename).
+  void save_checkpoint(const std::filesystem::path& file) const;
+  /// Continues from a checkpoint: returns its frame, which people_at then gives without a step.
+  /// `name` names the bytes in messages. Throws Error "checkpoint '<name>': <what is wrong>"
+  /// when the bytes are not a checkpoint (magic), of another format version, truncated or with
+  /// bytes after the end, damaged (checksum), of another scene or people options (key), or
+  /// malformed; the World is then as it was before the call.
+  int restore_checkpoint(std::string_view bytes, const std::string& name);
+  /// restore_checkpoint of the file's bytes (Error naming the file when it cannot be read).
+  int restore_checkpoint(const std::filesystem::path& file);
+
  private:
   /// Renders a list made for raster_camera(camera) (every render of this World goes through
   /// here): as it is without distortion, else remapped through the lens (docs/lens.md).
@@ -139,6 +169,8 @@ class World {
   /// pinhole camera that holds every ray of its image. Throws Error for an impossible lens.
   Camera raster_camera(const Camera& camera, int threads) const;
   struct People;
+  /// A People at frame 0 (crowd made, placed people reset to their placements).
+  std::unique_ptr<People> start_people() const;
   struct Light;
   struct Lens;
   Scene scene_;

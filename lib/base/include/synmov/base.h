@@ -3,6 +3,7 @@
 // hashes and the one parallel-for.
 #pragma once
 
+#include "synmov/base/binary_io.h"
 #include "synmov/base/detmath.h"
 #include "synmov/base/error.h"
 #include "synmov/base/geometry2d.h"

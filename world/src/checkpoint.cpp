@@ -1,0 +1,213 @@
+// Exact checkpoints of a World's people (docs/checkpoints.md): what is state is stored bit for
+// bit (the crowd, its leaders and animators, the placed people's animators, the frame); what
+// is derived from the scene (static geometry, rays, obstacle maps, interest fields, character
+// models, ids) is rebuilt by the World that restores, exactly as the saving World built it.
+#include <cstring>
+#include <fstream>
+#include <iterator>
+
+#include "people.h"
+#include "synmov/base/binary_io.h"
+#include "synmov/render/image_io.h"
+
+namespace synmov {
+
+namespace {
+
+constexpr char kMagic[8] = {'S', 'Y', 'N', 'M', 'O', 'V', 'C', 'K'};
+constexpr std::size_t kHexLen = 64;  // a sha256 in hex
+
+void put_scene(BinaryWriter& w, const Scene& s) {
+  w.u64(s.seed);
+  w.f64(s.fps);
+  w.fvec3(s.ambient);
+  w.f64(s.plan.wall_height);
+  w.f64(s.plan.wall_thickness);
+  w.vec(s.plan.rooms, [](BinaryWriter& o, const Room& r) {
+    o.str(r.id);
+    o.vec(r.polygon, [](BinaryWriter& o2, glm::dvec2 p) { o2.vec2(p); });
+    o.fvec3(r.floor_albedo);
+    o.fvec3(r.wall_albedo);
+    o.fvec3(r.ceiling_albedo);
+  });
+  w.vec(s.plan.doors, [](BinaryWriter& o, const Door& d) {
+    o.str(d.id);
+    o.vec2(d.at);
+    o.f64(d.width);
+    o.f64(d.height);
+  });
+  w.vec(s.exhibits, [](BinaryWriter& o, const Exhibit& e) {
+    o.str(e.id);
+    o.u8(std::uint8_t(e.kind));
+    o.vec(e.labels, [](BinaryWriter& o2, const std::string& l) { o2.str(l); });
+    o.str(e.room);
+    o.vec2(e.at);
+    o.vec2(e.size);
+    o.f64(e.height);
+    o.f64(e.yaw);
+    o.fvec3(e.albedo);
+  });
+  w.vec(s.lights, [](BinaryWriter& o, const PointLight& l) {
+    o.str(l.id);
+    o.vec3(l.position);
+    o.fvec3(l.intensity);
+    o.f32(l.constant);
+    o.f32(l.linear);
+    o.f32(l.quadratic);
+    o.f64(l.radius);
+  });
+  w.vec(s.groups, [](BinaryWriter& o, const VisitorGroup& g) {
+    o.str(g.id);
+    o.i32(g.size);
+    o.u64(g.tastes.size());
+    for (const auto& [label, weight] : g.tastes) {  // std::map: sorted, deterministic
+      o.str(label);
+      o.f64(weight);
+    }
+    o.u8(std::uint8_t(g.strategy));
+    o.f64(g.entry_time);
+    o.str(g.entry_door);
+    o.f64(g.time_budget);
+    o.f64(g.speed);
+  });
+  w.vec(s.people, [](BinaryWriter& o, const PersonPlacement& p) {
+    o.str(p.id);
+    o.vec2(p.at);
+    o.f64(p.heading);
+    o.vec2(p.velocity);
+  });
+}
+
+std::string digest(std::string_view bytes) {
+  return sha256_hex(std::span<const std::uint8_t>(
+      reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
+}
+
+}  // namespace
+
+std::string World::checkpoint_key() const {
+  BinaryWriter w;
+  w.str("synmov world checkpoint key");
+  put_scene(w, scene_);
+  w.boolean(options_.people);
+  w.boolean(visitor_groups_simulated());
+  return digest(w.bytes());
+}
+
+int World::people_frame() const {
+  return people_ ? people_->frame : -1;
+}
+
+std::string World::checkpoint() const {
+  if (!options_.people)
+    throw Error("world: no checkpoint of a World without people (WorldOptions::people = false)");
+  if (!people_)
+    throw Error("world: no checkpoint before the first people_at (there is no state yet)");
+  BinaryWriter payload;
+#ifdef SYNMOV_WORLD_HAVE_CROWD
+  payload.boolean(people_->crowd != nullptr);
+  if (people_->crowd) people_->crowd->save_state(payload);
+#else
+  payload.boolean(false);
+#endif
+  payload.vec(people_->animators,
+              [](BinaryWriter& w, const Animator& a) { write_character_state(w, a.state()); });
+  BinaryWriter w;
+  w.raw(std::string_view(kMagic, sizeof kMagic));
+  w.u32(kCheckpointVersion);
+  w.raw(checkpoint_key());
+  w.i64(people_->frame);
+  w.u64(payload.bytes().size());
+  w.raw(payload.bytes());
+  std::string out = w.take();
+  out += digest(out);
+  return out;
+}
+
+void World::save_checkpoint(const std::filesystem::path& file) const {
+  write_file_atomic(file, checkpoint());
+}
+
+int World::restore_checkpoint(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw Error("checkpoint '" + file.string() + "': cannot be opened for reading");
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw Error("checkpoint '" + file.string() + "': read failed");
+  return restore_checkpoint(bytes, file.string());
+}
+
+int World::restore_checkpoint(std::string_view bytes, const std::string& name) {
+  BinaryReader r(bytes, "checkpoint '" + name + "'");
+  if (!options_.people)
+    r.fail("this World has no people (WorldOptions::people = false) to restore", 0);
+  if (bytes.size() < sizeof kMagic &&
+      (bytes.empty() || std::memcmp(bytes.data(), kMagic, bytes.size()) == 0))
+    r.fail("truncated: " + std::to_string(bytes.size()) + " bytes, shorter than the magic", 0);
+  if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
+    r.fail("not a synmov checkpoint (the file does not start with \"SYNMOVCK\")", 0);
+  r.raw(sizeof kMagic, "magic");
+  const std::uint32_t version = r.u32("format version");
+  if (version != kCheckpointVersion)
+    r.fail("format version " + std::to_string(version) + ", this synmov reads version " +
+               std::to_string(kCheckpointVersion),
+           sizeof kMagic);
+  const std::size_t key_at = r.offset();
+  const std::string key(r.raw(kHexLen, "scene key"));
+  const std::size_t frame_at = r.offset();
+  const std::int64_t frame = r.i64("frame");
+  const std::size_t size_at = r.offset();
+  const std::uint64_t size = r.u64("payload size");
+  if (size > r.left() || r.left() - size < kHexLen)
+    r.fail("truncated: the header announces " + std::to_string(size) + " bytes of state and a " +
+               std::to_string(kHexLen) + "-byte checksum, " + std::to_string(r.left()) +
+               " bytes follow",
+           size_at);
+  if (r.left() - size > kHexLen)
+    r.fail(std::to_string(r.left() - size - kHexLen) + " bytes after the end of the checkpoint",
+           std::size_t(r.offset() + size + kHexLen));
+  const std::size_t body = std::size_t(r.offset() + size);
+  if (digest(bytes.substr(0, body)) != bytes.substr(body))
+    r.fail("damaged: the sha256 of its bytes is not the one it ends with", body);
+  if (key != checkpoint_key())
+    r.fail("made for another scene or other people options (scene key " + key +
+               ", this World's is " + checkpoint_key() + ")",
+           key_at);
+  if (frame < 0 || frame > std::int64_t(kMaxSceneSeconds * 1000.0))
+    r.fail("frame " + std::to_string(frame) + " is out of range", frame_at);
+  // The state, read up to the checksum; offsets in messages count from the file's start.
+  BinaryReader p(bytes.substr(0, body), r.what());
+  p.raw(r.offset(), "header");
+  std::unique_ptr<People> people = start_people();
+  const std::size_t crowd_at = p.offset();
+  const bool has_crowd = p.boolean("crowd present");
+#ifdef SYNMOV_WORLD_HAVE_CROWD
+  if (has_crowd != (people->crowd != nullptr))
+    p.fail(has_crowd ? "holds a crowd for a scene without visitor groups"
+                     : "holds no crowd for a scene with visitor groups",
+           crowd_at);
+  if (people->crowd) people->crowd->load_state(p);
+#else
+  if (has_crowd) p.fail("holds a crowd that this build cannot simulate", crowd_at);
+#endif
+  const std::size_t anim_at = p.offset();
+  const std::size_t n = p.count("placed people", 1);
+  if (n != people->animators.size())
+    p.fail(std::to_string(n) + " placed people for a scene of " +
+               std::to_string(people->animators.size()),
+           anim_at);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t at = p.offset();
+    const CharacterState state = read_character_state(p);
+    try {
+      people->animators[i].restore(state);
+    } catch (const Error& e) {
+      p.fail("placed person " + std::to_string(i) + ": " + e.what(), at);
+    }
+  }
+  if (!p.at_end()) p.fail(std::to_string(p.left()) + " bytes of state left unread");
+  people->frame = int(frame);
+  people_ = std::move(people);
+  return int(frame);
+}
+
+}  // namespace synmov
