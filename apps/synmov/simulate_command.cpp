@@ -167,9 +167,8 @@ int run_simulate_command(int argc, char** argv) {
         ckpt_dir = out.folder("checkpoints");
         out.remove_stale_temporaries(ckpt_dir);
       }
-      char name[40];
-      std::snprintf(name, sizeof name, "frame_%08ld.ckpt", ckpt_next);
-      world->save_checkpoint(out.path(fs::path("checkpoints") / name));
+      world->save_checkpoint(
+          out.path(fs::path("checkpoints") / checkpoint_file_name(int(ckpt_next))));
       ++ckpt_written;
       ckpt_next += ckpt_every;
     }

@@ -15,6 +15,8 @@
 //  - a check that the resumed World's frame + 1 equals the uninterrupted one's (exit 1 if not).
 //
 // Usage: checkpoint_bench [--threads T]   (T: crowd workers, default 1)
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -65,8 +67,8 @@ int main(int argc, char** argv) {
   wo.threads = threads;
   wo.texel_size = 0;
   wo.bake_cache = "";
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / "synmov_checkpoint_bench";
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("synmov_checkpoint_bench_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   bench::print_header("checkpoints of the built-in museum (no bake)");
   std::printf("%d crowd thread(s), %d timed runs; times in ms\n", threads, runs);

@@ -207,6 +207,7 @@ TEST_SUITE("apps") {
     CHECK(fs::exists(out / "checkpoints" / "frame_00000038.ckpt"));
     CHECK(fs::exists(out / "checkpoints" / "frame_00000076.ckpt"));
     CHECK(!fs::exists(out / "checkpoints" / "frame_00000114.ckpt"));
+    CHECK(synmov::checkpoint_file_name(76) == "frame_00000076.ckpt");
     synmov::World fresh(synmov::builtin_museum(), synmov::WorldOptions{true, 1});
     CHECK(fresh.restore_checkpoint(out / "checkpoints" / "frame_00000076.ckpt") == 76);
     synmov::World own(synmov::builtin_museum(), synmov::WorldOptions{true, 1});

@@ -3,6 +3,7 @@
 // present and gone; any thread count); damaged, truncated, foreign or other-scene checkpoints
 // are refused with an Error that says which and what.
 #include <doctest/doctest.h>
+#include <unistd.h>
 
 #include <cstring>
 #include <filesystem>
@@ -167,7 +168,9 @@ TEST_SUITE("world") {
         saved[k] = saver.checkpoint();
       }
     }
-    for (const auto& [k, bytes] : saved) {
+    for (const auto& entry : saved) {
+      const int k = entry.first;  // not a structured binding: CAPTURE's lambda captures it
+      const std::string& bytes = entry.second;
       CAPTURE(k);
       synmov::World resumed(scene, no_bake(2));  // threads do not matter
       CHECK(resumed.restore_checkpoint(bytes, "frame " + std::to_string(k)) == k);
@@ -185,8 +188,9 @@ TEST_SUITE("world") {
   TEST_CASE("the museum resumed from checkpoint files renders the same frames") {
     const synmov::Scene museum = synmov::builtin_museum();
     constexpr int kLast = 50;
-    const std::filesystem::path dir =
-        std::filesystem::temp_directory_path() / "synmov_checkpoint_test";
+    // One folder per process: builds may run this test at the same time.
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                      ("synmov_checkpoint_test_" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir);
     synmov::World ref(museum, synmov::WorldOptions{true, 1});
     std::vector<std::string> frames;

@@ -2,6 +2,7 @@
 // bit (the crowd, its leaders and animators, the placed people's animators, the frame); what
 // is derived from the scene (static geometry, rays, obstacle maps, interest fields, character
 // models, ids) is rebuilt by the World that restores, exactly as the saving World built it.
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -84,6 +85,13 @@ std::string digest(std::string_view bytes) {
 }
 
 }  // namespace
+
+std::string checkpoint_file_name(int frame) {
+  SYNMOV_INVARIANT(frame >= 0, "checkpoint_frame_non_negative");
+  char name[32];
+  std::snprintf(name, sizeof name, "frame_%08d.ckpt", frame);
+  return name;
+}
 
 std::string World::checkpoint_key() const {
   BinaryWriter w;

@@ -68,6 +68,11 @@ struct AmodalMask {
   std::array<double, 4> box{0, 0, 0, 0};
 };
 
+/// The file name of frame `frame`'s checkpoint in a checkpoints folder: "frame_NNNNNNNN.ckpt",
+/// the frame with at least 8 digits (what `synmov simulate --checkpoint-every` writes and
+/// readers of such folders look for; docs/checkpoints.md).
+std::string checkpoint_file_name(int frame);
+
 struct WorldOptions {
   bool people = true;  ///< pose people; false: every frame is the static world only
   int threads = 1;     ///< crowd and bake workers, >= 1; results do not depend on it
