@@ -127,9 +127,12 @@ void CharacterBridge::save_state(BinaryWriter& w) const {
   }
 }
 
-void CharacterBridge::load_state(BinaryReader& r) {
+void CharacterBridge::load_state(BinaryReader& r, std::size_t people) {
   Impl& m = *impl_;
+  const std::size_t at0 = r.offset();
   const std::size_t n = r.count("person count", 2);
+  if (n != people)
+    r.fail(std::to_string(n) + " people for a crowd of " + std::to_string(people) + " agents", at0);
   std::vector<AnimClass> cls(n);
   std::vector<std::unique_ptr<CharacterModel>> models(n);
   std::vector<std::unique_ptr<Animator>> animators(n);
@@ -197,8 +200,11 @@ void CharacterBridge::save_state(BinaryWriter& w) const {
   w.u64(impl_->cls.size());
   for (int c : impl_->cls) w.u8(std::uint8_t(c));
 }
-void CharacterBridge::load_state(BinaryReader& r) {
+void CharacterBridge::load_state(BinaryReader& r, std::size_t people) {
+  const std::size_t at0 = r.offset();
   const std::size_t n = r.count("person count", 1);
+  if (n != people)
+    r.fail(std::to_string(n) + " people for a crowd of " + std::to_string(people) + " agents", at0);
   std::vector<int> cls(n);
   for (int& c : cls) {
     const std::size_t at = r.offset();

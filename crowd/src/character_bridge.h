@@ -43,8 +43,9 @@ class CharacterBridge {
   /// Checkpoints: per person the class and, while animated, the animator state.
   void save_state(BinaryWriter& out) const;
   /// Rebuilds the saved people's models from the seed (draw_person_params) and gives their
-  /// animators the saved state. Throws Error (BinaryReader's message) when the bytes do not fit.
-  void load_state(BinaryReader& in);
+  /// animators the saved state. Throws Error (BinaryReader's message) when the bytes do not fit
+  /// or hold another number of people than `people` (checked before any model is built).
+  void load_state(BinaryReader& in, std::size_t people);
 
  private:
   struct Impl;

@@ -448,7 +448,10 @@ void CrowdCore::load_state(BinaryReader& r) {
     active[i] = std::uint8_t(r.boolean("agent active"));
   }
   std::size_t at = r.offset();
-  const std::size_t ng = r.count("group count", 16 + 8 + 8 + 16 + 2);
+  // Per group at least its trail (count, ring, two sequence numbers), leader and two flags: a
+  // count the bytes cannot hold is refused before any trail is allocated.
+  const std::size_t ring = std::size_t(std::max(params_.trail_capacity, 2));
+  const std::size_t ng = r.count("group count", 8 + 16 * ring + 16 + 16 + 2);
   std::vector<Group> groups;
   for (std::size_t g = 0; g < ng; ++g) {
     Group gr{LeaderTrail(params_.trail_capacity, params_.trail_spacing), GroupDrive{}};

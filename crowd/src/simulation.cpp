@@ -243,7 +243,7 @@ void CrowdSimulation::load_state(BinaryReader& r) {
   at = r.offset();
   m.leaders->load_state(r);
   const std::size_t chars_at = r.offset();
-  m.chars->load_state(r);
+  m.chars->load_state(r, m.core->agents().size());
   // The parts must agree with each other: every index used later is checked here.
   const auto& A = m.core->agents();
   const std::size_t n = A.size();

@@ -284,7 +284,8 @@ class CrowdCore {
   /// Replaces this core's state by a save_state of a core with the same obstacles, rays,
   /// parameters and seed: later steps are bit for bit those of the saved core, on any number of
   /// threads. Throws Error (BinaryReader's message) when the bytes are truncated or do not fit
-  /// (a group index out of range, a trail of another capacity, non-finite state).
+  /// (a group index out of range, a trail of another capacity, non-finite state); the core is
+  /// then unchanged.
   void load_state(BinaryReader& in);
   /// Sets a group's interest gradient alone (no trail record, unlike set_drive).
   void set_interest_gradient(int group, std::function<glm::dvec2(glm::dvec2)> gradient);
@@ -367,7 +368,9 @@ class CrowdSimulation {
   void save_state(BinaryWriter& out) const;
   /// Replaces the state of this simulation (made from the same scene and options, any thread
   /// count) by a save_state: later steps are bit for bit those of the saved simulation. Throws
-  /// Error (BinaryReader's message) when the bytes are truncated or do not fit the scene.
+  /// Error (BinaryReader's message) when the bytes are truncated or do not fit the scene; the
+  /// simulation is then in an unspecified (valid, destructible) state: discard it, as
+  /// World::restore_checkpoint does.
   void load_state(BinaryReader& in);
 
  private:
