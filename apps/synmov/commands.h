@@ -2,6 +2,8 @@
 // returns the process exit code; errors are printed to stderr.
 #pragma once
 
+#include <string>
+
 namespace synmov::apps {
 
 int run_render_command(int argc, char** argv);
@@ -31,6 +33,14 @@ void parse_score_segmentation_options(int argc, char** argv);
 void parse_score_tracking_options(int argc, char** argv);
 void parse_verify_options(int argc, char** argv);
 void parse_dataset_options(int argc, char** argv);
+/// What a plan (synmov slurm) needs of a `synmov dataset` command line, parsed as
+/// parse_dataset_options does (UsageError alike): the scene file ("" = the built-in museum) and
+/// the frames [first, last).
+struct DatasetRange {
+  std::string scene_path;
+  int first = 0, last = 0;
+};
+DatasetRange parse_dataset_range(int argc, char** argv);
 void parse_slurm_options(int argc, char** argv);
 #ifdef SYNMOV_HAVE_FIELDS
 void parse_fields_options(int argc, char** argv);

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <string_view>
@@ -75,6 +76,11 @@ options:
   --no-cull           draw every room and every shadow volume (same pixels, slower)
   --out DIR           output folder (default ./dataset)
   --quiet             no progress bar
+  --checkpoints DIR   a folder of exact crowd checkpoints of this scene (synmov simulate
+                      --checkpoint-every S --out D writes D/checkpoints): the run starts from
+                      the latest one at or before the first frame it needs instead of
+                      simulating the crowd from frame 0; the same bytes either way. A damaged
+                      checkpoint, or one of another scene, is an error naming the file
   --shard I/N         render only shard I (0-based) of N: items (frame, camera), frame-major,
                       split into N contiguous runs of sizes differing by at most one; each shard
                       writes its images under their final names and its parts of the shared
@@ -104,6 +110,7 @@ struct DatasetArgs {
   bool quiet = false;
   bool sharded = false;  ///< --shard given
   ShardId shard;
+  fs::path checkpoints;  ///< --checkpoints; empty = simulate from frame 0
 };
 
 DatasetArgs parse_args(int argc, char** argv) {
@@ -151,6 +158,9 @@ DatasetArgs parse_args(int argc, char** argv) {
     } else if (tok == "--shard") {
       a.shard = parse_shard(r.value(tok));
       a.sharded = true;
+    } else if (tok == "--checkpoints") {
+      a.checkpoints = r.value(tok);
+      if (a.checkpoints.empty()) throw UsageError("--checkpoints: empty path");
     } else {
       throw UsageError("unknown option '" + tok + "'");
     }
@@ -200,15 +210,38 @@ void parse_dataset_options(int argc, char** argv) {
   (void)parse_args(argc, argv);
 }
 
+DatasetRange parse_dataset_range(int argc, char** argv) {
+  const DatasetArgs a = parse_args(argc, argv);
+  return {a.job.scene_path, a.job.first, a.job.last};
+}
+
 namespace {
 
-// Hook for exact checkpoints (issue 18, World::save_checkpoint / restore_checkpoint, built
-// apart): where a shard would restore the world from the nearest checkpoint at or before
-// `frame` and return that checkpoint's frame. Until then there is none: the world is simulated
-// from frame 0 up to the shard's first frame (people_at steps the crowd to any later frame, so
-// frames nobody needs are stepped, not posed). Returns the frame the simulation starts from.
-int restore_nearest_checkpoint(World& /*world*/, int /*frame*/) {
-  return 0;
+// Restores `world` from the latest checkpoint in `dir` at or before `frame` and returns its
+// frame; 0 (the world as it is, simulated from frame 0) when `dir` is empty or holds none. A
+// checkpoint that is refused (damaged, another scene or version) is an error naming it and the
+// way out: the run does not quietly fall back to hours of crowd simulation.
+int restore_nearest_checkpoint(World& world, const fs::path& dir, int frame, bool quiet) {
+  if (dir.empty() || frame <= 0) return 0;
+  const std::optional<CheckpointFile> c = latest_checkpoint_at_or_before(dir, frame);
+  if (!c) {
+    if (!quiet)
+      std::fprintf(stderr,
+                   "synmov dataset: no checkpoint at or before frame %d in %s: simulating from "
+                   "frame 0\n",
+                   frame, dir.string().c_str());
+    return 0;
+  }
+  try {
+    const int k = world.restore_checkpoint(c->path);
+    if (!quiet)
+      std::fprintf(stderr, "synmov dataset: starting from %s (frame %d)\n", c->path.c_str(), k);
+    return k;
+  } catch (const Error& e) {
+    throw Error(std::string("--checkpoints: ") + e.what() +
+                "; write it again (synmov simulate ... --checkpoint-every), or remove it to "
+                "start from an earlier one");
+  }
 }
 
 // Everything that decides the bytes of the output, as one string: shards of one dataset must
@@ -293,8 +326,6 @@ int run_dataset_command(int argc, char** argv) {
     std::fprintf(stderr,
                  "synmov dataset: note: this synmov is built without crowd/: the scene's visitor "
                  "groups are not in it\n");
-  world.people_at(0);  // the crowd's own checks, before any output
-  if (interrupted()) return kExitInterruptedBase + interrupted();
 
   const int length = args.job.last - args.job.first;
   WorkSplit split;
@@ -302,6 +333,20 @@ int run_dataset_command(int argc, char** argv) {
   split.frames = length;
   split.cameras = int(cameras.size());
   const long long item_begin = split.begin(shard), item_end = split.end(shard);
+  // The crowd at the first frame this shard can need (its people's or its first item's; a
+  // rerun may need a later one and steps on to it): from the latest checkpoint at or before
+  // it, else frame 0. Either way the crowd's own checks, and a checkpoint's, come before any
+  // output.
+  if (std::error_code ec; !args.checkpoints.empty() && !fs::is_directory(args.checkpoints, ec))
+    throw Error("--checkpoints " + args.checkpoints.string() +
+                ": not a folder (synmov simulate --checkpoint-every S --out D writes "
+                "D/checkpoints)");
+  const int earliest =
+      item_end > item_begin ? std::min(split.people_from(shard), split.frame_of(item_begin)) : 0;
+  const int sim_from =
+      earliest > 0 ? restore_nearest_checkpoint(world, args.checkpoints, earliest, args.quiet) : 0;
+  if (sim_from == 0) world.people_at(0);
+  if (interrupted()) return kExitInterruptedBase + interrupted();
   const std::string job_key = job_fingerprint(args, job);
 
   // Shards of another split in this folder would make the final merge refuse the folder:
@@ -478,6 +523,7 @@ int run_dataset_command(int argc, char** argv) {
     return shard_rel / "items" / name;
   };
   std::vector<char> todo(std::size_t(item_end - item_begin), 0);
+  // Up to last_needed: the last frame this run poses.
   int missing = 0, last_needed = -1;
   for (long long item = item_begin; item < item_end; ++item) {
     const nlohmann::json rec = part_intact(item_rel(item));
@@ -492,7 +538,7 @@ int run_dataset_command(int argc, char** argv) {
   if (const nlohmann::json p = part_intact(people_rel);
       !p.is_null() && p.value("from", -1) == people_from && p.value("to", -1) == people_to)
     need_people = false;
-  if (need_people) last_needed = std::max(last_needed, people_to - 1);
+  if (need_people && people_to > people_from) last_needed = std::max(last_needed, people_to - 1);
 
   RenderOptions opts;
   opts.channels = kChannelRgb | kChannelInstance | kChannelLabels;
@@ -506,7 +552,6 @@ int run_dataset_command(int argc, char** argv) {
   Progress progress(!args.quiet);
   int done = 0;
   const auto t0 = std::chrono::steady_clock::now();
-  const int sim_from = restore_nearest_checkpoint(world, std::max(0, last_needed));
   for (int f = sim_from; f <= last_needed; ++f) {
     if (interrupted()) break;
     const bool people_frame = need_people && f >= people_from && f < people_to;

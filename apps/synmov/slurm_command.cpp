@@ -1,17 +1,21 @@
-// `synmov slurm SPEC`: the sbatch scripts of one sharded dataset (docs/scale-out.md): a job array
-// of render shards (`synmov dataset ... --shard $SLURM_ARRAY_TASK_ID/N`) and a merge job that
-// runs after every task succeeded (--dependency=afterok). The scripts are plain shell; Slurm is
-// only what starts them.
+// `synmov slurm SPEC`: the sbatch scripts of one sharded dataset (docs/scale-out.md): a simulate
+// job that runs the sequence's crowd once and writes exact checkpoints, a job array of render
+// shards (`synmov dataset ... --shard $SLURM_ARRAY_TASK_ID/N --checkpoints ...`) that starts
+// once it succeeded, and a merge job that runs after every task succeeded (each step
+// --dependency=afterok on the one before). The scripts are plain shell; Slurm is only what
+// starts them.
 #include <sys/wait.h>
 
+#include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cli_args.h"
@@ -28,11 +32,16 @@ namespace {
 constexpr const char* kUsage = R"(usage: synmov slurm SPEC.json [options]
 
 Prints the sbatch scripts of one plan for a sharded `synmov dataset` (docs/scale-out.md):
-  render.sbatch   a job array of N tasks, task I running
-                  synmov dataset ... --shard I/N (requeue-safe: a rerun renders only what is
-                  missing)
+  simulate.sbatch synmov simulate ... --checkpoint-every S --out OUT.simulate: the crowd of the
+                  sequence, once, with exact checkpoints (docs/checkpoints.md)
+  render.sbatch   a job array of N tasks, task I running synmov dataset ... --shard I/N
+                  --checkpoints OUT.simulate/checkpoints (it starts from the latest checkpoint
+                  before its first frame; requeue-safe: a rerun renders only what is missing),
+                  submitted with --dependency=afterok:<simulate job>
   merge.sbatch    synmov dataset merge OUT, submitted with --dependency=afterok:<array job>
-  submit.sh       the two sbatch calls that chain them
+  submit.sh       the sbatch calls that chain them
+Without checkpoints (checkpoint_every 0, or a sequence shorter than one interval) there is no
+simulate job: each task simulates the crowd from frame 0 to its first frame (the same bytes).
 SPEC is a JSON object (every field optional except "out"):
   "out"           dataset folder, shared by every node (relative: to the current folder)
   "scene"         scene file (default: the built-in museum)
@@ -47,10 +56,15 @@ SPEC is a JSON object (every field optional except "out"):
   "job_name"      (default "synmov")
   "partition"     Slurm partition (default: the cluster's default)
   "logs"          folder of the jobs' logs (default: OUT + ".slurm")
+  "checkpoint_every"  seconds of scene time between checkpoints (default 10; 0 = no simulate
+                  job)
+  "simulate"      {"cpus": 1, "mem": "1G", "time": "02:00:00"}: the simulate job (defaults)
   "render"        {"cpus": 2, "mem": "2G", "time": "02:00:00"}: per array task (defaults)
   "merge"         {"cpus": 1, "mem": "1G", "time": "00:30:00"} (defaults)
 The defaults come from bench/shard/shard_bench.sh (docs/scale-out.md): a task renders about 2.5
-museum images (640x480, every format) per second per core and peaks at about 250 MB.
+museum images (640x480, every format) per second per core and peaks at about 250 MB; the
+simulate job runs the museum's crowd 120 to 160 times faster than real time with a checkpoint
+every 10 s (about 70 KiB each), peaking near 250 MB.
 
 options:
   --out DIR        write the scripts into DIR instead of printing them
@@ -58,6 +72,13 @@ options:
                    --out DIR, or to the logs folder
   --sbatch PROG    the sbatch to run (default: sbatch on PATH)
 )";
+
+// The shortest decimal that reads back as v (std::to_chars), for numbers on command lines.
+std::string format_double(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
 
 struct Resources {
   int cpus = 1;
@@ -101,7 +122,12 @@ struct Plan {
   std::vector<std::string> dataset_args;  ///< without --threads, --quiet, --out, --shard
   std::string out, program, job_name = "synmov", partition, logs;
   int shards = 4;
-  Resources render{2, "2G", "02:00:00"}, merge{1, "1G", "00:30:00"};
+  double checkpoint_every = 10;  ///< seconds of scene time; 0 = no simulate job
+  /// The simulate job: `synmov simulate [scene] --duration` (seconds, frames 0 .. last - 1);
+  /// none (empty simulate_out) when no checkpoint falls in that span.
+  std::string scene, simulate_out;
+  double duration = 0;
+  Resources simulate{1, "1G", "02:00:00"}, render{2, "2G", "02:00:00"}, merge{1, "1G", "00:30:00"};
 };
 
 class SpecReader {
@@ -167,8 +193,8 @@ Plan read_plan(const std::string& file) {
     if (k == "out") {
       p.out = fs::absolute(r.string(v, k)).lexically_normal().string();
     } else if (k == "scene") {
-      p.dataset_args.insert(p.dataset_args.begin(),
-                            fs::absolute(r.string(v, k)).lexically_normal().string());
+      p.scene = fs::absolute(r.string(v, k)).lexically_normal().string();
+      p.dataset_args.insert(p.dataset_args.begin(), p.scene);
     } else if (k == "frames" || k == "size" || k == "format" || k == "image_format") {
       const std::string opt = k == "image_format" ? "--image-format" : "--" + k;
       p.dataset_args.push_back(opt);
@@ -183,9 +209,11 @@ Plan read_plan(const std::string& file) {
       if (!v.is_array()) r.fail(k, "expected a list of words");
       for (const nlohmann::json& w : v) {
         const std::string word = r.string(w, k);
-        if (word == "--out" || word == "--shard" || word.rfind("--out=", 0) == 0 ||
-            word.rfind("--shard=", 0) == 0)
-          r.fail(k, "'" + word + "' is the plan's own (use \"out\" and \"shards\")");
+        if (word == "--out" || word == "--shard" || word == "--checkpoints" ||
+            word.rfind("--out=", 0) == 0 || word.rfind("--shard=", 0) == 0 ||
+            word.rfind("--checkpoints=", 0) == 0)
+          r.fail(k, "'" + word +
+                        "' is the plan's own (use \"out\", \"shards\" and \"checkpoint_every\")");
         extra.push_back(word);
       }
     } else if (k == "shards") {
@@ -207,10 +235,12 @@ Plan read_plan(const std::string& file) {
     } else if (k == "merge") {
       p.merge = r.resources(v, k, p.merge);
     } else if (k == "simulate") {
-      r.fail(k,
-             "a simulate job writing crowd checkpoints needs synmov simulate "
-             "--checkpoint-every, which this synmov does not have; each shard simulates up "
-             "to its first frame (docs/scale-out.md)");
+      p.simulate = r.resources(v, k, p.simulate);
+    } else if (k == "checkpoint_every") {
+      if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < 0 ||
+          (v.get<double>() > 0 && v.get<double>() < 1e-3) || v.get<double>() > 1e6)
+        r.fail(k, "expected seconds of scene time in [1e-3, 1e6], or 0 for no checkpoints");
+      p.checkpoint_every = v.get<double>();
     } else {
       r.fail(k, "unknown field (see synmov slurm --help)");
     }
@@ -223,10 +253,26 @@ Plan read_plan(const std::string& file) {
   words.insert(words.end(), p.dataset_args.begin(), p.dataset_args.end());
   std::vector<char*> argv;
   for (std::string& w : words) argv.push_back(w.data());
+  DatasetRange range;
   try {
-    parse_dataset_options(int(argv.size()), argv.data());
+    range = parse_dataset_range(int(argv.size()), argv.data());
   } catch (const UsageError& e) {
     throw Error(file + ": the dataset options it gives are not valid: " + e.what());
+  }
+  // The simulate job covers frames 0 .. last - 1 (a shard poses up to its own last frame). The
+  // scene is read now, for its fps and so that a bad scene is said here, not on the cluster.
+  if (p.checkpoint_every > 0) {
+    Scene scene;
+    try {
+      scene = range.scene_path.empty() ? builtin_museum() : load_scene(range.scene_path);
+    } catch (const Error& e) {
+      throw Error(file + ": field 'scene': " + e.what());
+    }
+    const long every = std::max(1L, std::lround(p.checkpoint_every * scene.fps));
+    if (range.last - 1 >= every) {  // simulate writes frames every, 2 every, .. <= last - 1
+      p.duration = double(range.last - 1) / scene.fps;
+      p.simulate_out = p.out + ".simulate";
+    }
   }
   return p;
 }
@@ -242,6 +288,24 @@ std::string header(const Plan& p, const std::string& what, const Resources& r) {
   return s;
 }
 
+std::string simulate_script(const Plan& p) {
+  std::string s = header(p, "simulate", p.simulate);
+  s += "#SBATCH --output=" + p.logs + "/simulate-%j.log\n";
+  s += "#SBATCH --requeue\n#SBATCH --open-mode=append\n";
+  s += "# The crowd of the first " + format_double(p.duration) +
+       " s, once, with an exact checkpoint every " + format_double(p.checkpoint_every) +
+       " s of scene time (docs/checkpoints.md);\n# each render shard starts from the latest one "
+       "before its first frame. A rerun writes the same bytes.\n";
+  s += "set -eu\n";
+  s += "exec " + shell_quote(p.program) + " simulate";
+  if (!p.scene.empty()) s += " " + shell_quote(p.scene);
+  s += " --duration " + format_double(p.duration) + " --checkpoint-every " +
+       format_double(p.checkpoint_every) +
+       " --threads \"${SLURM_CPUS_PER_TASK:-1}\" --quiet --out " + shell_quote(p.simulate_out) +
+       "\n";
+  return s;
+}
+
 std::string render_script(const Plan& p) {
   std::string s = header(p, "render", p.render);
   s += "#SBATCH --array=0-" + std::to_string(p.shards - 1) + "\n";
@@ -250,9 +314,14 @@ std::string render_script(const Plan& p) {
   s += "#SBATCH --requeue\n#SBATCH --open-mode=append\n";
   s += "# Shard $SLURM_ARRAY_TASK_ID of " + std::to_string(p.shards) +
        ": a contiguous run of the dataset's (frame, camera) items (docs/scale-out.md).\n";
+  if (!p.simulate_out.empty())
+    s += "# Submitted with --dependency=afterok:<simulate job id> (submit.sh): it starts from the "
+         "latest checkpoint\n# at or before its first frame.\n";
   s += "set -eu\n";
   s += "exec " + shell_quote(p.program) + " dataset";
   for (const std::string& a : p.dataset_args) s += " " + shell_quote(a);
+  if (!p.simulate_out.empty())
+    s += " --checkpoints " + shell_quote(p.simulate_out + "/checkpoints");
   s += " --threads \"${SLURM_CPUS_PER_TASK:-1}\" --out " + shell_quote(p.out) +
        " --shard \"${SLURM_ARRAY_TASK_ID}/" + std::to_string(p.shards) + "\"\n";
   return s;
@@ -267,14 +336,22 @@ std::string merge_script(const Plan& p) {
   return s;
 }
 
-std::string submit_script(const std::string& dir, const std::string& logs) {
+std::string submit_script(const Plan& p, const std::string& dir) {
   // sbatch opens the jobs' logs before the scripts run: their folder must exist.
-  return "#!/bin/bash\n# Submits the plan: the render array, then the merge after it.\nset -eu\n"
-         "mkdir -p " +
-         shell_quote(logs) + "\ncd " + shell_quote(dir) +
-         "\nrender=$(sbatch --parsable render.sbatch)\nrender=${render%%;*}\n"
-         "merge=$(sbatch --parsable --dependency=afterok:${render} merge.sbatch)\n"
-         "echo \"render array: ${render}\"\necho \"merge: ${merge%%;*}\"\n";
+  std::string s = "#!/bin/bash\n# Submits the plan: ";
+  s += p.simulate_out.empty() ? "the render array, then the merge after it.\n"
+                              : "the simulate job, the render array after it, then the merge.\n";
+  s += "set -eu\nmkdir -p " + shell_quote(p.logs) + "\ncd " + shell_quote(dir) + "\n";
+  if (!p.simulate_out.empty())
+    s += "simulate=$(sbatch --parsable simulate.sbatch)\nsimulate=${simulate%%;*}\n"
+         "render=$(sbatch --parsable --dependency=afterok:${simulate} render.sbatch)\n";
+  else
+    s += "render=$(sbatch --parsable render.sbatch)\n";
+  s += "render=${render%%;*}\nmerge=$(sbatch --parsable --dependency=afterok:${render} "
+       "merge.sbatch)\n";
+  if (!p.simulate_out.empty()) s += "echo \"simulate: ${simulate}\"\n";
+  s += "echo \"render array: ${render}\"\necho \"merge: ${merge%%;*}\"\n";
+  return s;
 }
 
 // Runs `command` through the shell, returns its stdout; throws Error naming it on failure.
@@ -310,14 +387,17 @@ int run_slurm_command(int argc, char** argv) {
   if (const int rc = parse_command_line("slurm", kUsage, parse_args, argc, argv, args); rc >= 0)
     return rc;
   const Plan plan = read_plan(args.spec);
-  const std::map<std::string, std::string> scripts = {{"render.sbatch", render_script(plan)},
-                                                      {"merge.sbatch", merge_script(plan)}};
+  // In the order they run.
+  std::vector<std::pair<std::string, std::string>> scripts;
+  if (!plan.simulate_out.empty()) scripts.emplace_back("simulate.sbatch", simulate_script(plan));
+  scripts.emplace_back("render.sbatch", render_script(plan));
+  scripts.emplace_back("merge.sbatch", merge_script(plan));
   std::string dir = args.out;
   if (dir.empty() && args.submit) dir = plan.logs;
   if (dir.empty()) {
     for (const auto& [name, text] : scripts)
       std::printf("# ---- %s ----\n%s\n", name.c_str(), text.c_str());
-    std::printf("# ---- submit.sh ----\n%s", submit_script(".", plan.logs).c_str());
+    std::printf("# ---- submit.sh ----\n%s", submit_script(plan, ".").c_str());
     return 0;
   }
   dir = fs::absolute(dir).lexically_normal().string();
@@ -327,16 +407,24 @@ int run_slurm_command(int argc, char** argv) {
   fs::create_directories(plan.logs, ec);  // sbatch opens the logs before the script runs
   if (ec) throw Error(plan.logs + ": cannot create folder: " + ec.message());
   for (const auto& [name, text] : scripts) write_file_atomic(fs::path(dir) / name, text);
-  write_file_atomic(fs::path(dir) / "submit.sh", submit_script(dir, plan.logs));
+  write_file_atomic(fs::path(dir) / "submit.sh", submit_script(plan, dir));
   fs::permissions(fs::path(dir) / "submit.sh", fs::perms::owner_exec | fs::perms::group_exec,
                   fs::perm_options::add);
   if (!args.submit) {
-    std::printf("synmov slurm: render.sbatch (array of %d), merge.sbatch, submit.sh -> %s\n",
-                plan.shards, dir.c_str());
+    std::printf("synmov slurm: %srender.sbatch (array of %d), merge.sbatch, submit.sh -> %s\n",
+                plan.simulate_out.empty() ? "" : "simulate.sbatch, ", plan.shards, dir.c_str());
     return 0;
   }
   const std::string sbatch = shell_quote(args.sbatch) + " --parsable ";
-  const std::string render_cmd = sbatch + shell_quote(dir + "/render.sbatch");
+  std::string render_cmd = sbatch;
+  if (!plan.simulate_out.empty()) {
+    const std::string simulate_cmd = sbatch + shell_quote(dir + "/simulate.sbatch");
+    const std::string simulate_id = parse_job_id(run_capture(simulate_cmd), simulate_cmd);
+    std::printf("simulate: %s\n", simulate_id.c_str());
+    std::fflush(stdout);
+    render_cmd += "--dependency=afterok:" + simulate_id + " ";
+  }
+  render_cmd += shell_quote(dir + "/render.sbatch");
   const std::string render_id = parse_job_id(run_capture(render_cmd), render_cmd);
   const std::string merge_cmd =
       sbatch + "--dependency=afterok:" + render_id + " " + shell_quote(dir + "/merge.sbatch");

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Sharded `synmov dataset` on this machine (docs/scale-out.md): throughput of one process, of
-# the same work as 1 shard + merge and as 2 shards run side by side + merge, and the cost of a
-# shard that starts without a checkpoint (it simulates the crowd up to its first frame).
+# the same work as 1 shard + merge and as 2 shards run side by side + merge, the cost of the
+# plan's simulate job (synmov simulate with and without --checkpoint-every), and the cost of a
+# shard that starts late in the sequence with a checkpoint against one without (it steps the
+# crowd from frame 0 to its first frame).
 #
 # usage: bench/shard/shard_bench.sh SYNMOV_BIN [WORK_DIR]
 # Environment: FRAMES (default 300:340), SIZE (320x240), CAMERAS (cam_entrance,cam_egypt),
@@ -55,8 +57,8 @@ cmp "$work/one/manifest.sha256" "$work/s2/manifest.sha256"
 echo "2 shards side by side ($half threads each) + merge: $(rate "$images" "$t0" "$t1")" \
   "(merge $(awk -v a="$tm" -v b="$t1" 'BEGIN { printf "%.2f", b - a }') s)"
 
-# A shard without a checkpoint: one image at frame F costs the world's set-up plus simulating
-# F frames (people_at steps the crowd; the frames are not posed).
+# The owner of item 0 (shard 0/1 of frames F .. F): the world's set-up plus posing every frame
+# from 0 (it writes people.csv from frame 0), so no checkpoint shortens it.
 for f in 0 250 1000 2500; do
   rm -rf "$work/start"
   t0=$(now)
@@ -64,6 +66,33 @@ for f in 0 250 1000 2500; do
     --format cdnet --threads 1 --quiet --out "$work/start" --shard 0/1
   t1=$(now)
   awk -v f="$f" -v a="$t0" -v b="$t1" \
-    'BEGIN { printf "shard starting at frame %d (%.0f s of crowd) without a checkpoint: %.2f s\n", f, f / 25, b - a }'
+    'BEGIN { printf "owner of item 0 at frame %d (%.0f s of crowd, every frame posed): %.2f s\n", f, f / 25, b - a }'
 done
-rm -rf "$work/one" "$work/s1" "$work/s2" "$work/start"
+# The plan's simulate job: 400 s of crowd, with and without a checkpoint every 10 s.
+rm -rf "$work/sim0" "$work/sim"
+t0=$(now); "$synmov" simulate --duration 400 --quiet --out "$work/sim0"; t1=$(now)
+"$synmov" simulate --duration 400 --checkpoint-every 10 --quiet --out "$work/sim"; t2=$(now)
+awk -v a="$t0" -v b="$t1" -v c="$t2" -v n="$(ls "$work/sim/checkpoints" | wc -l)" \
+  -v kb="$(du -sk "$work/sim/checkpoints" | cut -f1)" 'BEGIN {
+  printf "simulate 400 s of crowd: %.2f s (%.0fx real time); with %d checkpoints (every 10 s, %d KiB): %.2f s (%.0fx)\n",
+    b - a, 400 / (b - a), n, kb, c - b, 400 / (c - b) }'
+
+# A shard whose first frame is F (shard 1/2 of frames F-1 .. F, one camera: it owns frame F and
+# does not write the people of frames 0 .. F-1): from the checkpoint of frame F, and without.
+for f in 250 2500 10000; do
+  rm -rf "$work/late" "$work/late-ck"
+  t0=$(now)
+  "$synmov" dataset --frames "$((f - 1)):$((f + 1))" --cameras "${cameras%%,*}" --size "$size" \
+    --format cdnet --threads 1 --quiet --out "$work/late" --shard 1/2
+  t1=$(now)
+  "$synmov" dataset --frames "$((f - 1)):$((f + 1))" --cameras "${cameras%%,*}" --size "$size" \
+    --format cdnet --threads 1 --quiet --out "$work/late-ck" --shard 1/2 \
+    --checkpoints "$work/sim/checkpoints"
+  t2=$(now)
+  cmp "$work/late/.shards/1-of-2/manifest.sha256" "$work/late-ck/.shards/1-of-2/manifest.sha256"
+  awk -v f="$f" -v a="$t0" -v b="$t1" -v c="$t2" 'BEGIN {
+    printf "shard starting at frame %d (%.0f s of crowd): %.2f s without a checkpoint, %.2f s from its checkpoint (%.2fx)\n",
+      f, f / 25, b - a, c - b, (b - a) / (c - b) }'
+done
+rm -rf "$work/one" "$work/s1" "$work/s2" "$work/start" "$work/sim0" "$work/sim" "$work/late" \
+  "$work/late-ck"

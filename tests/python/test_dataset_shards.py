@@ -1,5 +1,6 @@
-"""`synmov dataset --shard I/N` and `synmov dataset merge`: any split, finished in any order, gives
-the one-process files byte for byte; a missing or damaged shard is named with the command that
+"""`synmov dataset --shard I/N` and `synmov dataset merge`: any split, finished in any order, with
+or without the crowd checkpoints of `synmov simulate --checkpoint-every`, gives the one-process
+files byte for byte; a missing or damaged shard is named with the command that
 redoes it; a rerun shard renders only what is missing; a killed shard leaves only whole files.
 Files are compared by their bytes (hashlib), never through synmov's own manifest reader."""
 import hashlib
@@ -64,6 +65,64 @@ def test_any_split_finished_in_any_order_gives_the_one_process_bytes(reference, 
     coco = json.loads((out / "cam_egypt" / "coco" / "instances.json").read_text())
     ids = [a["id"] for a in coco["annotations"]]
     assert ids == sorted(ids) and len(set(ids)) == len(ids)
+
+
+@pytest.fixture(scope="module")
+def checkpoints(tmp_path_factory):
+    """`synmov simulate --checkpoint-every 2`: checkpoints of frames 50, 100, .. 300 (25 fps)."""
+    out = tmp_path_factory.mktemp("sim") / "s"
+    run("simulate", "--duration", "12.2", "--checkpoint-every", "2", "--quiet", "--out", out)
+    names = sorted(p.name for p in (out / "checkpoints").iterdir())
+    assert names == [f"frame_{f:08d}.ckpt" for f in range(50, 301, 50)]
+    return out / "checkpoints"
+
+
+def test_shards_started_from_checkpoints_give_the_one_process_bytes(reference, checkpoints,
+                                                                    tmp_path):
+    ref_dir, ref = reference
+    out = tmp_path / "d"
+    loud = [a for a in ARGS if a != "--quiet"]
+    for i in (2, 0, 1):
+        p = run("dataset", *loud, "--out", out, "--shard", f"{i}/3", "--checkpoints", checkpoints)
+        if i == 0:  # it writes people.csv from frame 0: it starts there, as without checkpoints
+            assert "starting from" not in p.stderr and "no checkpoint" not in p.stderr
+        else:  # frame 300 (shard 1: items 4 .. 7, frames 302, 303) is the latest before its first
+            assert f"starting from {checkpoints / 'frame_00000300.ckpt'} (frame 300)" in p.stderr
+    run("dataset", "merge", out, "--quiet")
+    assert tree(out) == ref
+    # A shard that starts between two checkpoints takes the earlier one and steps on from it.
+    p = run("dataset", *[a if a != "300:306" else "280:286" for a in loud], "--out",
+            tmp_path / "e", "--shard", "1/2", "--checkpoints", checkpoints)
+    assert "frame_00000250.ckpt (frame 250)" in p.stderr
+
+
+def test_a_damaged_foreign_or_missing_checkpoint_is_an_error_naming_it(checkpoints, tmp_path):
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    good = (checkpoints / "frame_00000300.ckpt").read_bytes()
+    flipped = bytearray(good)
+    flipped[len(good) // 2] ^= 1
+    museum = json.loads((pathlib.Path(os.environ["SYNMOV_SOURCE_DIR"]) / "scenes" /
+                         "museum.json").read_text())
+    museum["seed"] = museum.get("seed", 0) + 1
+    other = tmp_path / "other.json"
+    other.write_text(json.dumps(museum))
+    cases = [(None, good[:1000], "truncated"),
+             (None, bytes(flipped), "damaged: the sha256 of its bytes"),
+             (other, good, "made for another scene")]
+    for k, (scene, data, message) in enumerate(cases):
+        (bad / "frame_00000300.ckpt").write_bytes(data)
+        out = tmp_path / f"d{k}"
+        p = run("dataset", *([scene] if scene else []), *ARGS, "--out", out, "--shard", "1/2",
+                "--checkpoints", bad, check=False)
+        assert p.returncode == 1, p.stderr
+        assert f"checkpoint '{bad / 'frame_00000300.ckpt'}': {message}" in p.stderr, p.stderr
+        assert "remove it to start from an earlier one" in p.stderr
+        assert not out.exists()  # refused before any output
+    p = run("dataset", *ARGS, "--out", tmp_path / "e", "--checkpoints", tmp_path / "none",
+            check=False)
+    assert p.returncode == 1 and "--checkpoints" in p.stderr and "not a folder" in p.stderr
+    assert not (tmp_path / "e").exists()
 
 
 def test_more_shards_than_images_still_merge_to_the_same_bytes(tmp_path):
@@ -173,7 +232,7 @@ def test_shards_of_other_options_or_splits_are_refused(tmp_path):
         assert p.returncode == 2 and "--shard" in p.stderr, bad
 
 
-def test_slurm_plan_is_a_job_array_and_a_merge_after_it(tmp_path):
+def test_slurm_plan_without_checkpoints_is_a_job_array_and_a_merge_after_it(tmp_path):
     spec = tmp_path / "plan.json"
     spec.write_text(json.dumps({"out": str(tmp_path / "d"), "frames": "0:50", "shards": 7,
                                 "cameras": ["cam_entrance"], "partition": "gpu",
@@ -189,9 +248,51 @@ def test_slurm_plan_is_a_job_array_and_a_merge_after_it(tmp_path):
     assert f"dataset merge {tmp_path / 'd'}" in merge
     submit = (tmp_path / "plan" / "submit.sh").read_text()
     assert "--dependency=afterok:${render}" in submit
-    # The array's command, run by hand for every task id, is a valid sharded dataset.
+    # 50 frames are shorter than one checkpoint interval (10 s, 250 frames): no simulate job.
+    assert not (tmp_path / "plan" / "simulate.sbatch").exists()
+    assert "--checkpoints" not in render and "simulate" not in submit
     printed = run("slurm", spec).stdout
     assert "#SBATCH --array=0-6" in printed and "afterok" in printed
+
+
+def test_slurm_plan_simulates_once_and_its_shards_start_from_the_checkpoints(tmp_path):
+    spec = tmp_path / "plan.json"
+    spec.write_text(json.dumps({"out": str(tmp_path / "d"), "frames": "200:300", "shards": 3,
+                                "checkpoint_every": 2,
+                                "simulate": {"cpus": 2, "mem": "700M", "time": "00:20:00"}}))
+    run("slurm", spec, "--out", tmp_path / "plan")
+    simulate = (tmp_path / "plan" / "simulate.sbatch").read_text()
+    for line in ["#SBATCH --cpus-per-task=2", "#SBATCH --mem=700M", "#SBATCH --time=00:20:00",
+                 "#SBATCH --requeue"]:
+        assert line + "\n" in simulate
+    # Frames 0 .. 299 at 25 fps: 11.96 s, as the shortest decimal that reads back the same.
+    assert (f"simulate --duration 11.96 --checkpoint-every 2 --threads \"${{SLURM_CPUS_PER_TASK:-1}}\""
+            f" --quiet --out {tmp_path / 'd.simulate'}\n") in simulate
+    render = (tmp_path / "plan" / "render.sbatch").read_text()
+    assert f"--checkpoints {tmp_path / 'd.simulate' / 'checkpoints'} " in render
+    submit = (tmp_path / "plan" / "submit.sh").read_text().splitlines()
+    sim = next(i for i, line in enumerate(submit) if "sbatch --parsable simulate.sbatch" in line)
+    ren = next(i for i, line in enumerate(submit) if "render.sbatch" in line)
+    mer = next(i for i, line in enumerate(submit) if "merge.sbatch" in line)
+    assert sim < ren < mer
+    assert "--dependency=afterok:${simulate} render.sbatch" in submit[ren]
+    assert "--dependency=afterok:${render} merge.sbatch" in submit[mer]
+    # The plan's scripts, run by hand in order (no Slurm), make the one-process dataset.
+    words = ["--frames", "290:293", "--cameras", "cam_entrance", "--size", "96x72",
+             "--format", "cdnet", "--threads", "1", "--quiet"]
+    spec.write_text(json.dumps({"out": str(tmp_path / "h"), "frames": "290:293", "shards": 2,
+                                "cameras": ["cam_entrance"], "size": "96x72", "format": "cdnet",
+                                "checkpoint_every": 4, "dataset_args": ["--quiet"]}))
+    run("slurm", spec, "--out", tmp_path / "plan2")
+    env = dict(os.environ, SLURM_CPUS_PER_TASK="1")
+    for script, task in [("simulate", None), ("render", "1"), ("render", "0"), ("merge", None)]:
+        if task is not None:
+            env["SLURM_ARRAY_TASK_ID"] = task
+        r = subprocess.run(["bash", tmp_path / "plan2" / f"{script}.sbatch"], env=env,
+                           capture_output=True, text=True)
+        assert r.returncode == 0, (script, r.stderr)
+    run("dataset", *words, "--out", tmp_path / "one")
+    assert tree(tmp_path / "h") == tree(tmp_path / "one")
 
 
 @pytest.mark.parametrize("spec,message", [
@@ -203,7 +304,12 @@ def test_slurm_plan_is_a_job_array_and_a_merge_after_it(tmp_path):
     ({"out": "d", "shard": 3}, "field 'shard': unknown field"),
     ({"out": "d", "frames": "10:5"}, "the dataset options it gives are not valid: --frames"),
     ({"out": "d", "dataset_args": ["--shard", "1/2"]}, "field 'dataset_args': '--shard'"),
-    ({"out": "d", "simulate": {}}, "field 'simulate': a simulate job writing crowd checkpoints"),
+    ({"out": "d", "simulate": {"cpus": 0}}, "field 'simulate.cpus': expected an integer"),
+    ({"out": "d", "checkpoint_every": -1}, "field 'checkpoint_every': expected seconds"),
+    ({"out": "d", "checkpoint_every": "10"}, "field 'checkpoint_every': expected seconds"),
+    ({"out": "d", "dataset_args": ["--checkpoints", "c"]},
+     "field 'dataset_args': '--checkpoints' is the plan's own"),
+    ({"out": "d", "scene": "/nonexistent/scene.json", "frames": "0:300"}, "/nonexistent/scene.json"),
 ])
 def test_slurm_spec_errors_name_the_file_and_the_field(tmp_path, spec, message):
     f = tmp_path / "plan.json"

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # A sharded dataset on a real Slurm: this script starts its own munged, one slurmctld and one
 # slurmd (generated slurm.conf, two CPUs, every state folder in a temporary folder), submits a
-# short museum sequence as a 4-task job array with `synmov slurm --submit`, and checks that the
-# merged manifest equals the one-process run's; then cancels one task of a second array midway
+# short museum sequence as the plan `synmov slurm --submit` makes (a simulate job writing crowd
+# checkpoints, a 4-task job array after it, a merge after that), and checks that the shards
+# started from the checkpoints and that the merged manifest equals the one-process run's; then cancels one task of a second array midway
 # (scancel), requeues it, and checks that the merge again gives the one-process bytes. Every
 # daemon and job it started is stopped on exit (trap).
 #
@@ -139,7 +140,8 @@ wait_done() {
   fail "jobs $* still not done at the time limit"
 }
 
-# submit NAME FRAMES: writes the plan's spec and submits it; sets render_id and merge_id.
+# submit NAME FRAMES: writes the plan's spec and submits it; sets simulate_id, render_id and
+# merge_id.
 submit() {
   cat >"$work/$1.json" <<EOF
 {"out": "$work/$1", "frames": "$2", "cameras": ["cam_entrance", "cam_egypt"], "size": "160x120",
@@ -150,23 +152,37 @@ EOF
   local ids
   ids=$("$synmov" slurm "$work/$1.json" --out "$work/$1-plan" --submit) ||
     fail "synmov slurm --submit failed"
+  simulate_id=$(sed -n 's/^simulate: \([0-9]*\)$/\1/p' <<<"$ids")
   render_id=$(sed -n 's/^render array: \([0-9]*\)$/\1/p' <<<"$ids")
   merge_id=$(sed -n 's/^merge: \([0-9]*\)$/\1/p' <<<"$ids")
-  [ -n "$render_id" ] && [ -n "$merge_id" ] || fail "no job ids in: $ids"
-  jobs_started+=("$render_id" "$merge_id")
+  [ -n "$simulate_id" ] && [ -n "$render_id" ] && [ -n "$merge_id" ] || fail "no job ids in: $ids"
+  jobs_started+=("$simulate_id" "$render_id" "$merge_id")
   grep -q -- "--array=0-3" "$work/$1-plan/render.sbatch" || fail "render.sbatch has no --array=0-3"
+  grep -q -- "--checkpoints $work/$1.simulate/checkpoints" "$work/$1-plan/render.sbatch" ||
+    fail "render.sbatch does not start from the simulate job's checkpoints"
+}
+
+# started_from_checkpoint NAME TASK: task TASK's log says it restored frame 250's checkpoint
+# (the simulate job's every 10 s at 25 fps: the latest before frames 300 ..).
+started_from_checkpoint() {
+  grep -q "starting from $work/$1.simulate/checkpoints/frame_00000250.ckpt" \
+    "$work/$1.slurm"/render-*_"$2".log ||
+    fail "task $2 did not start from frame 250's checkpoint: $(cat "$work/$1.slurm"/render-*_"$2".log)"
 }
 
 # 1. A 4-task array gives the one-process bytes.
 "$synmov" dataset --frames 300:306 "${opts[@]}" --out "$work/ref1" || fail "one-process run failed"
 submit plain 300:306
-wait_done "$render_id" "$merge_id"
+wait_done "$simulate_id" "$render_id" "$merge_id"
 [ "$(job_state "$merge_id")" = "COMPLETED " ] ||
   fail "merge job $merge_id: $(job_state "$merge_id"); logs: $(cat "$work"/plain.slurm/*.log)"
+ls "$work/plain.simulate/checkpoints/frame_00000250.ckpt" >/dev/null ||
+  fail "the simulate job wrote no checkpoint of frame 250"
+started_from_checkpoint plain 3
 cmp "$work/ref1/manifest.sha256" "$work/plain/manifest.sha256" ||
   fail "the merged manifest differs from the one-process run's"
 "$synmov" verify --quiet "$work/plain" || fail "synmov verify of the merged dataset failed"
-echo "slurm: 4-task array $render_id + merge $merge_id: the one-process manifest"
+echo "slurm: simulate $simulate_id + 4-task array $render_id + merge $merge_id: the one-process manifest"
 
 # 2. A task cancelled midway and requeued: the same bytes.
 "$synmov" dataset --frames 300:340 "${opts[@]}" --out "$work/ref2" || fail "one-process run failed"
@@ -185,7 +201,7 @@ echo "slurm: task ${render_id}_1 cancelled with $done_before of its 20 images do
 # The merge job waits on the array; a cancelled task leaves its dependency unsatisfiable, so
 # it goes, and the merge is submitted again once the requeued task has finished.
 scancel "$merge_id" 2>/dev/null
-wait_done "$render_id"
+wait_done "$simulate_id" "$render_id"
 scontrol requeue "${render_id}_1" || fail "scontrol requeue ${render_id}_1 failed"
 # A requeued job is held for a while (its BeginTime); here it may start at once.
 scontrol update JobId="${render_id}_1" StartTime=now || fail "scontrol update StartTime failed"
@@ -203,6 +219,7 @@ cmp "$work/ref2/manifest.sha256" "$work/cancel/manifest.sha256" ||
   fail "after a cancelled and requeued task the merged manifest differs from the one-process run's"
 "$synmov" verify --quiet "$work/cancel" || fail "synmov verify after the requeue failed"
 grep -h "found finished" "$work"/cancel.slurm/render-*_1.log | tail -1
+started_from_checkpoint cancel 1
 echo "slurm: cancelled + requeued task: the one-process manifest (in $SECONDS s)"
 passed=1
 exit 0

@@ -310,4 +310,32 @@ TEST_SUITE("world") {
     CHECK(baked.checkpoint_key() == unbaked.checkpoint_key());
     CHECK(baked.checkpoint() == unbaked.checkpoint());
   }
+
+  TEST_CASE("the latest checkpoint at or before a frame is chosen by its file name") {
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                      ("synmov_checkpoint_pick_test_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    // Only "frame_" + at least 8 digits + ".ckpt" counts: a temporary, a short or non-numeric
+    // name, and another extension are not checkpoints. The contents are not read.
+    for (const char* name : {"frame_00000100.ckpt", "frame_00000200.ckpt", "frame_000000200.ckpt",
+                             ".frame_00000150.ckpt.tmp-77", "frame_0000150.ckpt",
+                             "frame_0000015x.ckpt", "frame_00000160.ckpt.bak"})
+      std::ofstream(dir / name) << "x";
+    using synmov::latest_checkpoint_at_or_before;
+    CHECK_FALSE(latest_checkpoint_at_or_before(dir, 99).has_value());
+    const auto at150 = latest_checkpoint_at_or_before(dir, 150);
+    REQUIRE(at150.has_value());
+    CHECK(at150->frame == 100);
+    CHECK(at150->path == dir / "frame_00000100.ckpt");
+    // A tie of two spellings goes to the smaller name, whatever order the folder lists them.
+    const auto at200 = latest_checkpoint_at_or_before(dir, 1000000);
+    REQUIRE(at200.has_value());
+    CHECK(at200->frame == 200);
+    CHECK(at200->path == dir / "frame_000000200.ckpt");
+    CHECK(synmov::checkpoint_file_name(100) == "frame_00000100.ckpt");
+    std::filesystem::remove_all(dir);
+    CHECK_THROWS_WITH_AS(latest_checkpoint_at_or_before(dir, 10),
+                         doctest::Contains("cannot read the checkpoints folder"), synmov::Error);
+  }
 }

@@ -4,6 +4,7 @@
 // models, ids) is rebuilt by the World that restores, exactly as the saving World built it.
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 
@@ -91,6 +92,32 @@ std::string checkpoint_file_name(int frame) {
   char name[32];
   std::snprintf(name, sizeof name, "frame_%08d.ckpt", frame);
   return name;
+}
+
+std::optional<CheckpointFile> latest_checkpoint_at_or_before(const std::filesystem::path& dir,
+                                                             int frame) {
+  std::error_code ec;
+  std::filesystem::directory_iterator it(dir, ec);
+  if (ec) throw Error(dir.string() + ": cannot read the checkpoints folder: " + ec.message());
+  std::optional<CheckpointFile> best;
+  for (const std::filesystem::directory_entry& e : it) {
+    // "frame_" + at least 8 digits + ".ckpt", the frame within int (checkpoint_file_name).
+    const std::string name = e.path().filename().string();
+    constexpr std::string_view kPrefix = "frame_", kSuffix = ".ckpt";
+    if (name.size() < kPrefix.size() + 8 + kSuffix.size() || name.rfind(kPrefix, 0) != 0 ||
+        name.compare(name.size() - kSuffix.size(), kSuffix.size(), kSuffix) != 0)
+      continue;
+    const std::string digits =
+        name.substr(kPrefix.size(), name.size() - kPrefix.size() - kSuffix.size());
+    if (digits.size() > 10 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const long long f = std::stoll(digits);
+    if (f > frame) continue;
+    // Ties (frame_00000050 and frame_000000050) go to the smaller name: the choice depends on
+    // the folder's content, not on the file system's listing order.
+    if (!best || f > best->frame || (f == best->frame && name < best->path.filename().string()))
+      best = CheckpointFile{int(f), e.path()};
+  }
+  return best;
 }
 
 std::string World::checkpoint_key() const {

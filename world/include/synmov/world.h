@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -72,6 +73,18 @@ struct AmodalMask {
 /// the frame with at least 8 digits (what `synmov simulate --checkpoint-every` writes and
 /// readers of such folders look for; docs/checkpoints.md).
 std::string checkpoint_file_name(int frame);
+
+/// A checkpoint found in a checkpoints folder.
+struct CheckpointFile {
+  int frame = 0;               ///< the frame its name gives
+  std::filesystem::path path;  ///< dir / checkpoint_file_name(frame) as it is spelt there
+};
+/// The checkpoint in folder `dir` with the largest frame <= `frame`, chosen by file name only
+/// ("frame_<digits>.ckpt"; other files, temporaries included, are ignored), or none. Throws
+/// Error naming `dir` when it is not a readable folder. Whether the file is a good checkpoint
+/// of this scene is World::restore_checkpoint's to say.
+std::optional<CheckpointFile> latest_checkpoint_at_or_before(const std::filesystem::path& dir,
+                                                             int frame);
 
 struct WorldOptions {
   bool people = true;  ///< pose people; false: every frame is the static world only
