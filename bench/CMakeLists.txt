@@ -8,8 +8,10 @@ foreach(module lib raster gl_backend shadows fields characters crowd light pytho
     add_subdirectory(${module})
   endif()
 endforeach()
-# world/: culling in the museum with people (needs the software renderer too).
+# world/: culling in the museum with people (needs the software renderer too); truth/: ground
+# truth channels; io/: writing the files of museum frames.
 if(TARGET synmov_world AND TARGET synmov_raster AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/world/CMakeLists.txt)
   add_subdirectory(world)
   add_subdirectory(truth)
+  add_subdirectory(io)
 endif()

@@ -218,6 +218,41 @@ TEST_SUITE("lib") {
     fs::remove_all(dir);
   }
 
+  TEST_CASE("frame-like PNGs read back exactly and the same image gives the same bytes") {
+    // Images like the frames the writers' settings were chosen on (image_io.cpp: fixed row
+    // filters, fast zlib, run-length strategy for 16-bit): smooth shading with noise, flat
+    // regions with hard edges, and ids above 255 (both bytes of a 16-bit sample in use).
+    const fs::path dir = scratch_dir() / "png_frames";
+    fs::create_directories(dir);
+    synmov::RandomStream rs(5, 2, 7);
+    synmov::Image<std::uint8_t> rgb(160, 120, 3), labels(160, 120, 1);
+    synmov::Image<std::uint16_t> ids(160, 120, 1);
+    for (int y = 0; y < 120; ++y)
+      for (int x = 0; x < 160; ++x) {
+        for (int k = 0; k < 3; ++k)
+          rgb.at(x, y, k) = std::uint8_t((x + 2 * y + 40 * k + int(rs.next_u64() >> 61)) & 0xff);
+        const bool person = (x - 60) * (x - 60) + (y - 50) * (y - 50) < 400;
+        ids.at(x, y) = person ? 1234 : (x > 120 ? 65535 : 0);
+        labels.at(x, y) = person ? 255 : (y > 100 ? 50 : 0);
+      }
+    const auto bytes = [](const fs::path& p) {
+      std::ifstream in(p, std::ios::binary);
+      return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    };
+    synmov::write_png(dir / "rgb.png", rgb);
+    synmov::write_png(dir / "labels.png", labels);
+    synmov::write_png16(dir / "ids.png", ids);
+    CHECK(synmov::read_image8(dir / "rgb.png").pixels == rgb.pixels);
+    CHECK(synmov::read_image8(dir / "labels.png").pixels == labels.pixels);
+    CHECK(synmov::read_image16(dir / "ids.png").pixels == ids.pixels);
+    const std::string first = bytes(dir / "rgb.png"), first_ids = bytes(dir / "ids.png");
+    synmov::write_png(dir / "rgb.png", rgb);
+    synmov::write_png16(dir / "ids.png", ids);
+    CHECK(bytes(dir / "rgb.png") == first);
+    CHECK(bytes(dir / "ids.png") == first_ids);
+    fs::remove_all(dir);
+  }
+
   TEST_CASE("writing into a missing folder throws and leaves no file") {
     const fs::path dir = scratch_dir();
     const fs::path target = dir / "missing" / "out.png";

@@ -60,9 +60,35 @@ void commit(const fs::path& tmp, const fs::path& path) {
   sync_path(path.has_parent_path() ? path.parent_path() : fs::path("."), true);
 }
 
+// PNG encoder settings: a fixed row filter and the fastest zlib work, measured by bench/io on
+// museum frames (640x480, two frames x two cameras, against OpenImageIO's default of zlib level
+// 6 with libpng's adaptive filter choice, in the same run; docs/performance.md "Writing files").
+// libpng's adaptive choice tries all five filters on every row and costs more than the
+// deflating: fixing the filter is most of the gain. Still lossless (PNG is), and zlib and
+// libpng are deterministic for fixed settings: the same image gives the same bytes on the same
+// library versions; any PNG reader (OpenCV, numpy through it, OpenImageIO) reads the files.
+struct PngSettings {
+  int zlib_level;        ///< 1 (fastest) .. 9 (smallest)
+  int filter;            ///< libpng's PNG_FILTER_* flag (png.h): the one filter of every row
+  const char* strategy;  ///< OpenImageIO's "compression" (zlib strategy), "" = Z_DEFAULT
+};
+// libpng's filter flags (png.h), spelled out so that only OpenImageIO's headers are needed.
+constexpr int kPngFilterSub = 0x10, kPngFilterUp = 0x20;
+// 8-bit images (rgb, colour-coded ids, labels): level 1 with the Sub filter. rgb: 0.18-0.19x
+// the default's encode time at 1.43x its size (about 10 against 55 ms, 168 against 118 KiB,
+// three runs); labels and colour-coded ids (files of a few KiB, whose few ms are mostly
+// per-file costs): 0.25-0.7x the time at 2.6-3x the size (still under 8 KiB).
+constexpr PngSettings kPng8Settings{1, kPngFilterSub, ""};
+// 16-bit ids and masks (instance, object, shadow: flat regions): the Up filter and zlib's
+// run-length strategy (zlib's Z_RLE ignores the level): 0.32-0.63x the default's time at
+// 1.15-1.27x its size (about 2.5 against 2.1 KiB); Sub at level 1 is no faster and 2.9-3.1x
+// the size.
+constexpr PngSettings kPng16Settings{1, kPngFilterUp, "rle"};
+
 template <class T>
 void write_oiio(const fs::path& path, const Image<T>& img, OIIO::TypeDesc type,
-                const std::vector<std::string>& names, const ImageAttributes& attributes = {}) {
+                const std::vector<std::string>& names, const ImageAttributes& attributes = {},
+                const PngSettings* png = nullptr) {
   if (img.width <= 0 || img.height <= 0 ||
       img.pixels.size() != std::size_t(img.width) * img.height * img.channels)
     throw Error(path.string() + ": refusing to write an empty or inconsistent image");
@@ -77,6 +103,12 @@ void write_oiio(const fs::path& path, const Image<T>& img, OIIO::TypeDesc type,
   // (OpenEXR): files are byte-reproducible.
   spec.attribute("DateTime", "");
   for (const auto& [name, value] : attributes) spec.attribute(name, value);
+  if (png) {
+    // Integer attributes: OpenImageIO reads these two with get_int_attribute.
+    spec.attribute("png:compressionLevel", png->zlib_level);
+    spec.attribute("png:filter", png->filter);
+    if (*png->strategy) spec.attribute("compression", png->strategy);
+  }
   bool ok = out->open(tmp.string(), spec) && out->write_image(type, img.pixels.data());
   ok = out->close() && ok;
   if (!ok) {
@@ -138,7 +170,7 @@ void check_png_complete(const fs::path& path) {
 }
 
 void write_png(const fs::path& path, const Image<std::uint8_t>& img) {
-  write_oiio(path, img, OIIO::TypeDesc::UINT8, {});
+  write_oiio(path, img, OIIO::TypeDesc::UINT8, {}, {}, &kPng8Settings);
 }
 void write_jpeg(const fs::path& path, const Image<std::uint8_t>& img, int quality) {
   if (quality < 1 || quality > 100)
@@ -151,7 +183,7 @@ void write_bmp(const fs::path& path, const Image<std::uint8_t>& img) {
   write_oiio(path, img, OIIO::TypeDesc::UINT8, {});
 }
 void write_png16(const fs::path& path, const Image<std::uint16_t>& img) {
-  write_oiio(path, img, OIIO::TypeDesc::UINT16, {});
+  write_oiio(path, img, OIIO::TypeDesc::UINT16, {}, {}, &kPng16Settings);
 }
 void write_exr(const fs::path& path, const Image<float>& img, const ImageAttributes& attributes) {
   std::vector<std::string> names;
