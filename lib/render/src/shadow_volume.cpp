@@ -126,8 +126,10 @@ bool volume_outside_frustum(const glm::dmat4& M, const glm::dvec3& L, const glm:
   return false;
 }
 
+// `facing` is scratch space (one flag per triangle), kept by the caller across volumes.
 void emit_volume(ShadowVolumes& sv, const ShadowCaster& c, const glm::dvec3& L, const glm::dmat4& M,
-                 std::vector<std::array<glm::dvec3, 2>>& silhouette) {
+                 std::vector<std::array<glm::dvec3, 2>>& silhouette,
+                 std::vector<std::uint8_t>& facing) {
   DrawList& out = sv.volumes;
   const std::uint32_t near_base = std::uint32_t(out.vertices.size());
   const std::size_t nv = c.positions.size();
@@ -146,7 +148,7 @@ void emit_volume(ShadowVolumes& sv, const ShadowCaster& c, const glm::dvec3& L, 
     out.vertices.push_back(dv);
   }
   const std::size_t nt = c.indices.size() / 3;
-  std::vector<std::uint8_t> facing(nt);
+  facing.resize(nt);
   for (std::size_t t = 0; t < nt; ++t) {
     const glm::dvec3& a = c.positions[c.indices[3 * t]];
     const glm::dvec3& b = c.positions[c.indices[3 * t + 1]];
@@ -199,16 +201,18 @@ ShadowVolumes build_shadow_volumes(std::span<const Mesh> casters,
   out.height = camera.height;
   out.near = float(camera.near);
   out.materials.push_back(Material{});
+  // First the culling decisions, then the volumes: so the buffers are sized once (a volume has
+  // exactly 2 vertices per caster vertex and 3 cap indices per triangle, plus 6 per silhouette
+  // edge, reserved at a quarter of the caps) instead of growing through copies. The emission
+  // order, hence every byte, is the same as deciding and emitting in one pass.
+  std::size_t n_vertices = 0, n_cap_indices = 0;
   for (int li = 0; li < n_lights; ++li) {
-    const ShadingLight& l = lights[li];
     if (!((culling.lights >> li) & 1u)) {
       sv.stats.volumes_not_needed += int(sv.casters.size());
       continue;
     }
-    const glm::dvec3 L(l.position);
-    const double reach = light_reach(l);
-    DrawBatch batch;
-    batch.first_index = std::uint32_t(out.indices.size());
+    const glm::dvec3 L(lights[li].position);
+    const double reach = light_reach(lights[li]);
     for (std::uint32_t ci = 0; ci < sv.casters.size(); ++ci) {
       const ShadowCaster& c = sv.casters[ci];
       if (culling.reach && !(box_distance(L, c.lo, c.hi) <= reach)) {
@@ -219,8 +223,21 @@ ShadowVolumes build_shadow_volumes(std::span<const Mesh> casters,
         ++sv.stats.volumes_outside_view;
         continue;
       }
-      emit_volume(sv, c, L, M, sv.silhouettes[li]);
       sv.drawn[li].push_back(ci);
+      n_vertices += 2 * c.positions.size();
+      n_cap_indices += c.indices.size();
+    }
+  }
+  out.vertices.reserve(n_vertices);
+  out.indices.reserve(n_cap_indices + n_cap_indices / 4);
+  std::vector<std::uint8_t> facing;
+  for (int li = 0; li < n_lights; ++li) {
+    if (sv.drawn[li].empty()) continue;
+    const glm::dvec3 L(lights[li].position);
+    DrawBatch batch;
+    batch.first_index = std::uint32_t(out.indices.size());
+    for (const std::uint32_t ci : sv.drawn[li]) {
+      emit_volume(sv, sv.casters[ci], L, M, sv.silhouettes[li], facing);
       ++sv.stats.volumes_drawn;
     }
     batch.index_count = std::uint32_t(out.indices.size()) - batch.first_index;
