@@ -123,7 +123,8 @@ struct Plan {
   std::string out, program, job_name = "synmov", partition, logs;
   int shards = 4;
   double checkpoint_every = 10;  ///< seconds of scene time; 0 = no simulate job
-  /// The simulate job: `synmov simulate [scene] --duration` (seconds, frames 0 .. last - 1);
+  /// The simulate job: `synmov simulate [scene] --duration` (seconds, frames 0 .. last - 1), the
+  /// scene the dataset options name ("" = the built-in museum);
   /// none (empty simulate_out) when no checkpoint falls in that span.
   std::string scene, simulate_out;
   double duration = 0;
@@ -193,8 +194,8 @@ Plan read_plan(const std::string& file) {
     if (k == "out") {
       p.out = fs::absolute(r.string(v, k)).lexically_normal().string();
     } else if (k == "scene") {
-      p.scene = fs::absolute(r.string(v, k)).lexically_normal().string();
-      p.dataset_args.insert(p.dataset_args.begin(), p.scene);
+      p.dataset_args.insert(p.dataset_args.begin(),
+                            fs::absolute(r.string(v, k)).lexically_normal().string());
     } else if (k == "frames" || k == "size" || k == "format" || k == "image_format") {
       const std::string opt = k == "image_format" ? "--image-format" : "--" + k;
       p.dataset_args.push_back(opt);
@@ -259,6 +260,9 @@ Plan read_plan(const std::string& file) {
   } catch (const UsageError& e) {
     throw Error(file + ": the dataset options it gives are not valid: " + e.what());
   }
+  // The simulate job runs the scene the shards render, however the spec names it ("scene", or a
+  // scene file among "dataset_args"): checkpoints of another scene would stop every shard.
+  p.scene = range.scene_path;
   // The simulate job covers frames 0 .. last - 1 (a shard poses up to its own last frame). The
   // scene is read now, for its fps and so that a bad scene is said here, not on the cluster.
   if (p.checkpoint_every > 0) {

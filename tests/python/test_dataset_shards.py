@@ -277,6 +277,13 @@ def test_slurm_plan_simulates_once_and_its_shards_start_from_the_checkpoints(tmp
     assert sim < ren < mer
     assert "--dependency=afterok:${simulate} render.sbatch" in submit[ren]
     assert "--dependency=afterok:${render} merge.sbatch" in submit[mer]
+    # A scene named among the dataset options is the one the simulate job runs too.
+    scene = pathlib.Path(os.environ["SYNMOV_SOURCE_DIR"]) / "scenes" / "museum.json"
+    spec.write_text(json.dumps({"out": str(tmp_path / "d"), "frames": "200:300",
+                                "dataset_args": [str(scene)]}))
+    run("slurm", spec, "--out", tmp_path / "plan3")
+    assert f"simulate {scene} --duration" in (tmp_path / "plan3" / "simulate.sbatch").read_text()
+    assert f" {scene} " in (tmp_path / "plan3" / "render.sbatch").read_text()
     # The plan's scripts, run by hand in order (no Slurm), make the one-process dataset.
     words = ["--frames", "290:293", "--cameras", "cam_entrance", "--size", "96x72",
              "--format", "cdnet", "--threads", "1", "--quiet"]
