@@ -5,7 +5,6 @@
 synmov_module(crowd
   SOURCES
     src/core.cpp
-    src/obstacles.cpp
     src/ray_scene.cpp
     src/leader_source.cpp
     src/character_bridge.cpp

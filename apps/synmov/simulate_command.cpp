@@ -32,7 +32,7 @@ and look, and leave when their time is spent. Writes
                           (seconds, person id >= 1 = the instance id in renders, group id,
                            metres, m/s, radians, animation class, dominant exhibit id or
                            empty, visitor or placed; the scene's placed people (group and
-                           anim empty) walk at their constant velocity)
+                           anim empty) walk their tracks on the plan)
   <out>/paths.png         top-down paths over the floor plan, one colour per person
   <out>/checkpoints/frame_NNNNNNNN.ckpt  with --checkpoint-every: exact checkpoints of the
                           scene's people at frame N (docs/checkpoints.md), from which `synmov
@@ -183,14 +183,16 @@ int run_simulate_command(int argc, char** argv) {
     paths[id - 1].push_back(p);
     ids[id - 1] = id;
   };
-  // The scene's placed people at time t: where world/ puts them (at + velocity t).
+  // The scene's placed people at time t: where world/ puts them (their tracks on the plan).
+  std::vector<PersonTrack> tracks;
+  if (!scene.people.empty()) tracks = person_tracks(scene, PlanRouter(scene, kPlacedPersonRadius));
   const auto placed_rows = [&](double t) {
     for (std::size_t i = 0; i < scene.people.size(); ++i) {
-      const PersonPlacement& p = scene.people[i];
-      const glm::dvec2 at = p.at + p.velocity * t;
+      const TrackPose pose = track_pose(tracks[i], t);
+      const glm::dvec2 at = pose.position;
       append_double(csv, t);
       csv += ',' + std::to_string(scene.placed_person_id(i)) + ",,";
-      for (double x : {at.x, at.y, p.velocity.x, p.velocity.y, p.heading}) {
+      for (double x : {at.x, at.y, pose.velocity.x, pose.velocity.y, pose.heading}) {
         append_double(csv, x);
         csv += ',';
       }

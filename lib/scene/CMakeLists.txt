@@ -25,6 +25,8 @@ synmov_module(scene
     src/camera.cpp
     src/cells.cpp
     src/floor_plan.cpp
+    src/obstacle_map.cpp
+    src/plan_router.cpp
     src/scene_loader.cpp
     src/scene_museum.cpp
     src/scene_validate.cpp

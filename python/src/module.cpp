@@ -485,7 +485,7 @@ void define_module(py::module_& m) {
       .def_property_readonly(
           "role", [](const PersonState& p) { return role_name(p.role); },
           "'visitor' (a member of a visitor group, simulated by the crowd) or 'placed' (placed "
-          "by the scene file, walking at constant velocity).")
+          "by the scene file, standing, walking or patrolling a route on the floor plan).")
       .def_readonly("group", &PersonState::group,
                     "Visitors: index of their group in the scene's groups; placed people: -1.")
       .def_readonly("placement", &PersonState::placement,

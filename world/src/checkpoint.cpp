@@ -77,6 +77,9 @@ void put_scene(BinaryWriter& w, const Scene& s) {
     o.vec2(p.at);
     o.f64(p.heading);
     o.vec2(p.velocity);
+    o.vec(p.route, [](BinaryWriter& q, const glm::dvec2& w) { q.vec2(w); });
+    o.f64(p.speed);
+    o.u8(std::uint8_t(p.repeat));
   });
 }
 

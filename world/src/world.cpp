@@ -16,12 +16,12 @@ namespace synmov {
 
 namespace {
 
-CharacterInput placement_input(const PersonPlacement& p, double time) {
+CharacterInput placement_input(const PersonTrack& track, double time) {
+  const TrackPose pose = track_pose(track, time);
   CharacterInput in;
-  const glm::dvec2 at = p.at + p.velocity * time;
-  in.position = glm::dvec3(at, 0.0);
-  in.velocity = p.velocity;
-  in.heading = p.heading;
+  in.position = glm::dvec3(pose.position, 0.0);
+  in.velocity = pose.velocity;
+  in.heading = pose.heading;
   return in;
 }
 
@@ -56,6 +56,11 @@ World::World(const Scene& scene, WorldOptions options)
   }
 #endif
   mesh_rooms_ = mesh_rooms(scene_, statics().meshes);
+  // Placed people walk tracks routed on the plan (the scene's validation built the same ones).
+  if (!scene_.people.empty()) {
+    router_ = std::make_unique<PlanRouter>(scene_, kPlacedPersonRadius);
+    tracks_ = person_tracks(scene_, *router_);
+  }
 }
 
 const StaticGeometry& World::statics() const {
@@ -95,7 +100,7 @@ std::unique_ptr<World::People> World::start_people() const {
   // Animators keep a reference to their model: made after `models` stops growing.
   for (std::size_t i = 0; i < scene_.people.size(); ++i) {
     people->animators.emplace_back(people->models[i]);
-    people->animators.back().reset(placement_input(scene_.people[i], 0.0));
+    people->animators.back().reset(placement_input(tracks_[i], 0.0));
   }
   people->frame = 0;
   return people;
@@ -115,7 +120,7 @@ FrameContent World::people_at(int frame) {
     if (people_->crowd) people_->crowd->step(dt);
 #endif
     for (std::size_t i = 0; i < people_->animators.size(); ++i)
-      people_->animators[i].step(placement_input(scene_.people[i], people_->frame * dt), dt);
+      people_->animators[i].step(placement_input(tracks_[i], people_->frame * dt), dt);
   }
 #ifdef SYNMOV_WORLD_HAVE_CROWD
   if (people_->crowd) {
@@ -135,7 +140,7 @@ FrameContent World::people_at(int frame) {
 #endif
   // Placed people's ids follow every visitor's, so the list stays sorted by id.
   for (std::size_t i = 0; i < people_->animators.size(); ++i) {
-    const CharacterInput in = placement_input(scene_.people[i], c.time);
+    const CharacterInput in = placement_input(tracks_[i], c.time);
     PersonState p;
     p.id = people_->ids[i];
     p.role = PersonRole::Placed;

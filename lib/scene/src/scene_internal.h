@@ -45,8 +45,10 @@ inline constexpr double kOrthonormalTolerance = 1e-6;  ///< max |R R^T - I| entr
 inline constexpr double kDoorClearance = 0.3;  ///< metres kept free of pedestals in front of
                                                ///< and behind a door opening (from the wall face)
 inline constexpr double kPaintingThickness = 0.02;  ///< metres, paintings stand off the wall face
-inline constexpr double kPersonRadius = 0.25;       ///< metres, people placements clear walls
-inline constexpr double kMaxSpeed = 10.0;           ///< metres per second
+inline constexpr double kPersonRadius =
+    kPlacedPersonRadius;                                ///< metres, people placements clear walls
+inline constexpr double kMaxSpeed = 10.0;               ///< metres per second
+inline constexpr std::size_t kMaxRouteWaypoints = 256;  ///< per placed person's route
 
 /// `text` with every byte outside printable ASCII written as \xHH: what a hostile file puts in
 /// a string (NUL, a terminal escape sequence) never reaches the terminal through a message.

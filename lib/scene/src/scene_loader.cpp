@@ -474,7 +474,7 @@ void parse_group(const Reader& rd, const json& j, const std::string& path, Visit
 }
 
 void parse_person(const Reader& rd, const json& j, const std::string& path, PersonPlacement& p) {
-  rd.expect_object(j, path, {"id", "at", "heading", "velocity"});
+  rd.expect_object(j, path, {"id", "at", "heading", "velocity", "route", "speed", "repeat"});
   p.id = rd.id(rd.required(j, path, "id"), child(path, "id"));
   p.at = rd.point2(rd.required(j, path, "at"), child(path, "at"));
   p.heading = rd.number_or(j, path, "heading", 0.0, -1000.0, 1000.0);
@@ -482,6 +482,29 @@ void parse_person(const Reader& rd, const json& j, const std::string& path, Pers
     p.velocity = rd.vec<2>(*v, child(path, "velocity"), -kMaxSpeed, kMaxSpeed);
     if (glm::length(p.velocity) > kMaxSpeed)
       rd.fail(child(path, "velocity"), "speed must be <= 10 m/s");
+  }
+  if (const json* r = rd.optional(j, "route")) {
+    const std::string rp = child(path, "route");
+    if (rd.optional(j, "velocity"))
+      rd.fail(rp, "a person has either a velocity or a route, not both");
+    rd.array(*r, rp, kMaxRouteWaypoints);
+    if (r->empty()) rd.fail(rp, "a route needs at least one waypoint");
+    for (std::size_t k = 0; k < r->size(); ++k) p.route.push_back(rd.point2((*r)[k], child(rp, k)));
+  }
+  if (p.route.empty() && (rd.optional(j, "speed") || rd.optional(j, "repeat")))
+    rd.fail(child(path, rd.optional(j, "speed") ? "speed" : "repeat"),
+            "speed and repeat belong to a route (this person has none)");
+  p.speed = rd.number_or(j, path, "speed", p.speed, 0.0, kMaxSpeed, true);
+  if (const json* s = rd.optional(j, "repeat")) {
+    const std::string v = rd.string(*s, child(path, "repeat"), 64);
+    if (v == "loop")
+      p.repeat = RouteRepeat::Loop;
+    else if (v == "back_and_forth")
+      p.repeat = RouteRepeat::BackAndForth;
+    else if (v == "once")
+      p.repeat = RouteRepeat::Once;
+    else
+      rd.fail(child(path, "repeat"), "unknown repeat '" + v + "' (loop, back_and_forth, once)");
   }
 }
 

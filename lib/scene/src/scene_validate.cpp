@@ -12,6 +12,7 @@
 #include "synmov/base/geometry2d.h"
 #include "synmov/scene/loader.h"
 #include "synmov/scene/plan_layout.h"
+#include "synmov/scene/plan_router.h"
 #include "synmov/scene/static_geometry.h"
 
 namespace synmov::scene_detail {
@@ -605,6 +606,7 @@ class Validator {
 
   void check_people() const {
     unique_ids(s_.people, "/people");
+    bool walking = false;
     for (std::size_t i = 0; i < s_.people.size(); ++i) {
       const PersonPlacement& p = s_.people[i];
       const std::string path = "/people/" + std::to_string(i);
@@ -618,7 +620,21 @@ class Validator {
       if (wall_distance(p.at) < 0.5 * t_ + kPersonRadius)
         fail(path + "/at",
              "person '" + p.id + "' at " + fmt(p.at) + " is closer than 0.25 m to a wall face");
+      if (!p.route.empty() && glm::length(p.velocity) > 0.0)
+        fail(path + "/route", "person '" + p.id + "' has both a velocity and a route");
+      if (p.route.size() > kMaxRouteWaypoints)
+        fail(path + "/route", "person '" + p.id + "' has more than 256 waypoints");
+      if (!p.route.empty() && !(p.speed > 0.0 && p.speed <= kMaxSpeed))
+        fail(path + "/speed", "person '" + p.id + "': speed must be in (0, 10] m/s");
+      for (std::size_t k = 0; k < p.route.size(); ++k)
+        if (!finite2(p.route[k]))
+          fail(path + "/route/" + std::to_string(k),
+               "person '" + p.id + "': waypoint is not finite");
+      walking = walking || !p.route.empty() || glm::length(p.velocity) > 0.0;
     }
+    // Routes are checked on the plan they walk (waypoints standable and reachable): the same
+    // tracks the World then follows.
+    if (walking) person_tracks(s_, PlanRouter(s_, kPlacedPersonRadius));
   }
 };
 

@@ -3,9 +3,10 @@
 //
 // Units and time: metres, world z up (lib/scene); frame f shows time f / scene.fps seconds.
 // People: the scene's visitor groups (crowd/, simulated from frame 0 with steps of 1 / fps) and
-// its fixed placements (characters/, each walking at its constant velocity). Ids: the crowd's
-// members are 1..N (N = the sum of the group sizes), placed people take N+1, N+2, ... in scene
-// order, so every person's id is stable and unique; it is the instance id of their meshes.
+// its placements (characters/: standing, walking straight at a velocity until a wall stops
+// them, or patrolling a route routed on the floor plan; synmov/scene/plan_router.h). Ids: the
+// crowd's members are 1..N (N = the sum of the group sizes), placed people take N+1, N+2, ... in
+// scene order, so every person's id is stable and unique; it is the instance id of their meshes.
 // Without crowd/ (configured with SYNMOV_WITH_EMBREE=OFF) a World shows placed people only and
 // visitor_groups_simulated() says so; everything else is the same.
 //
@@ -199,6 +200,8 @@ class World {
   std::unique_ptr<Light> light_;              ///< lights people (null without a bake)
   std::unique_ptr<People> people_;
   std::unique_ptr<Lens> lens_;  ///< remap tables of distorted cameras (lens.h; has its mutex)
+  std::unique_ptr<PlanRouter> router_;  ///< routes on the plan (null without placed people)
+  std::vector<PersonTrack> tracks_;     ///< per placement: its motion for all time
 };
 
 }  // namespace synmov

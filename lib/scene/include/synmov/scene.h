@@ -7,5 +7,7 @@
 #include "synmov/scene/cells.h"
 #include "synmov/scene/loader.h"
 #include "synmov/scene/model.h"
+#include "synmov/scene/obstacle_map.h"
 #include "synmov/scene/plan_layout.h"
+#include "synmov/scene/plan_router.h"
 #include "synmov/scene/static_geometry.h"

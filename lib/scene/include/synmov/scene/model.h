@@ -83,12 +83,26 @@ struct VisitorGroup {
   double speed = 1.2;          ///< leader speed v_l, metres per second, > 0
 };
 
-/// A person placed by the scene file at a fixed pose (until the crowd moves people).
+/// What a placed person does at the end of their route.
+enum class RouteRepeat {
+  Loop,          ///< walks back to `at` (routed) and starts again
+  BackAndForth,  ///< walks the same path back to `at`, then forward again
+  Once,          ///< stands at the last waypoint from then on
+};
+
+/// A person placed by the scene file. Either stands (no velocity, no route), walks straight at
+/// a constant `velocity` until the body would come closer than its radius to a wall, a
+/// pedestal or an exterior door opening and then stands there, or patrols a `route`: from `at`
+/// through each waypoint in turn at `speed`, every leg routed on the floor plan through doors
+/// and around walls and pedestals (synmov/scene/plan_router.h; docs/scene-format.md).
 struct PersonPlacement {
   std::string id;
-  glm::dvec2 at{0.0};        ///< metres
-  double heading = 0.0;      ///< radians about +z, 0 = facing +x
-  glm::dvec2 velocity{0.0};  ///< metres per second, world frame
+  glm::dvec2 at{0.0};             ///< metres; where the person is at time 0
+  double heading = 0.0;           ///< radians about +z, 0 = facing +x (a route overrides it)
+  glm::dvec2 velocity{0.0};       ///< metres per second, world frame (not with a route)
+  std::vector<glm::dvec2> route;  ///< waypoints after `at`, metres; empty: no route
+  double speed = 1.0;             ///< walking speed along the route, m/s, (0, 10]
+  RouteRepeat repeat = RouteRepeat::Loop;
 };
 
 /// The longest stretch of scene time anything may ask for, seconds (about 11.6 days): entry

@@ -3,10 +3,12 @@
 #include <cmath>
 #include <limits>
 
+#include "synmov/base/error.h"
 #include "synmov/base/geometry2d.h"
-#include "synmov/crowd.h"
+#include "synmov/scene/obstacle_map.h"
+#include "synmov/scene/plan_layout.h"
 
-namespace synmov::crowd {
+namespace synmov {
 
 namespace {
 
@@ -30,19 +32,19 @@ constexpr double kMinWallPiece = 1e-6;
 }  // namespace
 
 void ObstacleMap::add_polygon(std::vector<glm::dvec2> poly, std::string name) {
-  if (poly.size() < 3) throw Error("crowd: obstacle '" + name + "' has fewer than 3 vertices");
+  if (poly.size() < 3) throw Error("obstacles: obstacle '" + name + "' has fewer than 3 vertices");
   for (const auto& p : poly)
     if (!std::isfinite(p.x) || !std::isfinite(p.y))
-      throw Error("crowd: obstacle '" + name + "' has a non-finite vertex");
+      throw Error("obstacles: obstacle '" + name + "' has a non-finite vertex");
   const double area = geo::signed_area(poly);
-  if (!(std::abs(area) > 0)) throw Error("crowd: obstacle '" + name + "' has zero area");
+  if (!(std::abs(area) > 0)) throw Error("obstacles: obstacle '" + name + "' has zero area");
   if (area < 0) std::reverse(poly.begin(), poly.end());
   for (std::size_t i = 0; i < poly.size(); ++i) {
     const auto& a = poly[i];
     const auto& b = poly[(i + 1) % poly.size()];
     const auto& c = poly[(i + 2) % poly.size()];
     if (geo::orient(a, b, c) < 0)
-      throw Error("crowd: obstacle '" + name + "' is not convex at vertex " +
+      throw Error("obstacles: obstacle '" + name + "' is not convex at vertex " +
                   std::to_string((i + 1) % poly.size()));
   }
   obstacles_.push_back({std::move(poly), std::move(name)});
@@ -53,7 +55,7 @@ void ObstacleMap::add_wall(glm::dvec2 a, glm::dvec2 b, double thickness, std::st
   const glm::dvec2 d = b - a;
   const double len = std::sqrt(d.x * d.x + d.y * d.y);
   if (!(len > 0) || !(thickness > 0))
-    throw Error("crowd: wall '" + name + "' has zero length or thickness");
+    throw Error("obstacles: wall '" + name + "' has zero length or thickness");
   const glm::dvec2 u = d / len;
   const glm::dvec2 n(-u.y, u.x);
   const double h = 0.5 * thickness;
@@ -365,4 +367,4 @@ bool ObstacleMap::chord_clear(glm::dvec2 a, glm::dvec2 b, double r, double epsil
   return seg_min(*this, cand, a, b) >= std::min(reach, c0);
 }
 
-}  // namespace synmov::crowd
+}  // namespace synmov
