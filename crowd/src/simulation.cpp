@@ -21,6 +21,10 @@ constexpr double kSpawnClearance = 0.05;
 constexpr int kSpawnRows = 12, kSpawnCols = 9;
 // Random jitter of a spawn slot, m (stream SpawnJitter + member of the group).
 constexpr double kSpawnJitter = 0.04;
+// A member's entry time counts as reached this early, seconds (the rounding of summed steps).
+constexpr double kEntryTimeSlack = 1e-9;
+// A leaving group heads for a point this far beyond the far wall face plus a radius, m.
+constexpr double kExitDepth = 0.5;
 // Standing members below this speed look at the exhibit, m/s.
 constexpr double kLookSpeed = 0.3;
 
@@ -57,22 +61,84 @@ struct CrowdSimulation::Impl {
   std::vector<int> agent_scene_group;  // by agent index
   double time = 0;
 
-  void spawn(std::size_t g) {
+  // Where member m of group g first appears: beyond the wall on the far side of its entry door
+  // from the room (so it walks in through the doorway), one body and a gap behind the wall
+  // face, jittered. Members appear one after another (enter_members).
+  glm::dvec2 outside_slot(std::size_t g, int m, const Entrance& e) const {
+    RandomStream rs(scene.seed, g, std::uint64_t(StreamPurpose::SpawnJitter) + std::uint64_t(m));
+    // x then y, in two statements: argument evaluation order is unspecified (g++ and
+    // clang++ differ), so random draws are never two arguments of one call.
+    const double jx = rs.uniform(-kSpawnJitter, kSpawnJitter);
+    const double jy = rs.uniform(-kSpawnJitter, kSpawnJitter);
+    const double depth = 0.5 * scene.plan.wall_thickness + opt.params.radius + kSpawnGap;
+    return e.centre - e.inward * depth + glm::dvec2(jx, jy);
+  }
+
+  // No active agent closer than two radii and half a gap to p.
+  bool spot_free(glm::dvec2 p) const {
+    const auto& A = core->agents();
+    const double r = opt.params.radius;
+    for (std::size_t k = 0; k < A.size(); ++k)
+      if (core->active(k) && geo::length(glm::dvec2(A.x[k], A.y[k]) - p) < 2 * r + kSpawnGap * 0.5)
+        return false;
+    return true;
+  }
+
+  void add_member(std::size_t g, glm::dvec2 p, const Entrance& e) {
     G& grp = groups[g];
     const VisitorGroup& vg = scene.groups[g];
+    const double pref = std::min(opt.params.max_speed, vg.speed * opt.follower_speed_factor);
+    const std::uint32_t id = core->add_agent(p, glm::dvec2(0.0), grp.core_group, pref);
+    grp.members.push_back(id - 1);
+    agent_scene_group.push_back(int(g));
+    chars->add(id, p, glm::dvec2(0.0), det::atan2(e.inward.y, e.inward.x));
+  }
+
+  // The group starts: its leader at the door, its first member outside the door.
+  void spawn(std::size_t g) {
+    G& grp = groups[g];
     leaders->start(g);
     grp.leader = leaders->state(g);
     grp.core_group = core->add_group(grp.leader.position);
+    grp.spawned = true;
+    enter_members(g);
+    push_drive(g);
+  }
+
+  // Members not yet in come in one at a time: member m no earlier than entry_time + m times the
+  // time its predecessor needs to walk a body and a gap on, and only when its slot outside the
+  // door is free. A door with no room for a body outside (an obstacle there) takes its members
+  // at once, inside, in rows behind the door as before.
+  void enter_members(std::size_t g) {
+    G& grp = groups[g];
+    const VisitorGroup& vg = scene.groups[g];
+    if (grp.leader.left) return;  // the group is leaving: the rest never comes in
     const Entrance e = leaders->entrance(g);
+    const double r = opt.params.radius;
+    const double pref = std::min(opt.params.max_speed, vg.speed * opt.follower_speed_factor);
+    const double interval = (2 * r + kSpawnGap) / pref;
+    while (int(grp.members.size()) < vg.size) {
+      const int m = int(grp.members.size());
+      const glm::dvec2 p = outside_slot(g, m, e);
+      if (obstacles->clearance(p, r + 1.0) < r + kSpawnClearance) {
+        spawn_inside(g, e);
+        return;
+      }
+      if (time + kEntryTimeSlack < vg.entry_time + m * interval || !spot_free(p)) return;
+      add_member(g, p, e);
+    }
+  }
+
+  // Every remaining member at once, in rows behind the door inside the room (a door that has no
+  // room for a body on its far side).
+  void spawn_inside(std::size_t g, const Entrance& e) {
+    G& grp = groups[g];
+    const VisitorGroup& vg = scene.groups[g];
     const double r = opt.params.radius;
     const double step = 2 * r + kSpawnGap;
     const double depth0 = 0.5 * scene.plan.wall_thickness + r + kSpawnGap;
-    const double pref = std::min(opt.params.max_speed, vg.speed * opt.follower_speed_factor);
-    const auto& A = core->agents();
-    for (int m = 0; m < vg.size; ++m) {
+    for (int m = int(grp.members.size()); m < vg.size; ++m) {
       RandomStream rs(scene.seed, g, std::uint64_t(StreamPurpose::SpawnJitter) + std::uint64_t(m));
-      // x then y, in two statements: argument evaluation order is unspecified (g++ and
-      // clang++ differ), so random draws are never two arguments of one call.
       const double jx = rs.uniform(-kSpawnJitter, kSpawnJitter);
       const double jy = rs.uniform(-kSpawnJitter, kSpawnJitter);
       const glm::dvec2 jitter(jx, jy);
@@ -84,16 +150,8 @@ struct CrowdSimulation::Impl {
               e.centre + e.inward * (depth0 + row * step) + e.along * (col * step) + jitter;
           if (!inside_any_room(scene, p)) continue;
           if (obstacles->clearance(p, r + 1.0) < r + kSpawnClearance) continue;
-          bool free = true;
-          for (std::size_t k = 0; k < A.size() && free; ++k)
-            if (core->active(k) &&
-                geo::length(glm::dvec2(A.x[k], A.y[k]) - p) < 2 * r + kSpawnGap * 0.5)
-              free = false;
-          if (!free) continue;
-          const std::uint32_t id = core->add_agent(p, glm::dvec2(0.0), grp.core_group, pref);
-          grp.members.push_back(id - 1);
-          agent_scene_group.push_back(int(g));
-          chars->add(id, p, glm::dvec2(0.0), det::atan2(e.inward.y, e.inward.x));
+          if (!spot_free(p)) continue;
+          add_member(g, p, e);
           placed = true;
         }
       if (!placed)
@@ -101,8 +159,19 @@ struct CrowdSimulation::Impl {
                     "' for member " + std::to_string(m) + " at time " + std::to_string(time) +
                     " s");
     }
-    grp.spawned = true;
-    push_drive(g);
+  }
+
+  // Where a leaving group heads for: beyond its door's wall on the far side from the room, a
+  // body and half a metre behind the wall face (the door the leader leaves by is the entry door).
+  glm::dvec2 exit_point(std::size_t g) const {
+    const Entrance e = leaders->entrance(g);
+    return e.centre - e.inward * (0.5 * scene.plan.wall_thickness + opt.params.radius + kExitDepth);
+  }
+  // A leaving member is out once wholly beyond the door's wall (its disc behind the far face).
+  bool through_exit(std::size_t g, glm::dvec2 p) const {
+    const Entrance e = leaders->entrance(g);
+    return glm::dot(p - e.centre, e.inward) <=
+           -(0.5 * scene.plan.wall_thickness + opt.params.radius);
   }
 
   void push_drive(std::size_t g) {
@@ -110,6 +179,12 @@ struct CrowdSimulation::Impl {
     GroupDrive d;
     d.leader = grp.leader.position;
     d.standing = grp.leader.standing;
+    // A group whose leader has left walks out through the door: its members follow a point
+    // beyond the wall on the far side (exit_point) until they are through (step).
+    if (grp.leader.left) {
+      d.leader = exit_point(g);
+      d.standing = false;
+    }
     d.look_at = grp.leader.look_at;
     d.interest_gradient = leaders->interest_gradient(g);
     core->set_drive(grp.core_group, std::move(d));
@@ -166,7 +241,10 @@ void CrowdSimulation::step(double dt) {
   if (!(dt > 0) || !std::isfinite(dt)) throw Error("crowd: step: dt must be finite and > 0");
   // Groups enter in scene order at their entry time.
   for (std::size_t g = 0; g < m.groups.size(); ++g)
-    if (!m.groups[g].spawned && m.scene.groups[g].entry_time <= m.time) m.spawn(g);
+    if (!m.groups[g].spawned && m.scene.groups[g].entry_time <= m.time)
+      m.spawn(g);
+    else if (m.groups[g].spawned)
+      m.enter_members(g);
   for (std::size_t g = 0; g < m.groups.size(); ++g) {
     auto& grp = m.groups[g];
     if (!grp.spawned || grp.left) continue;
@@ -187,7 +265,7 @@ void CrowdSimulation::step(double dt) {
         continue;
       }
       const glm::dvec2 p(A.x[i], A.y[i]), v(A.vx[i], A.vy[i]);
-      if (grp.leader.left && geo::length(p - grp.leader.position) <= m.opt.exit_reach) {
+      if (grp.leader.left && m.through_exit(g, p)) {
         m.core->deactivate(i);
         m.chars->remove(A.id[i]);
         ++gone;

@@ -4,6 +4,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <map>
 #include <set>
 
 #include "crowd_test_util.h"
@@ -70,11 +71,13 @@ TEST_SUITE("crowd") {
     int late_before = 0, late_after = 0;
     std::set<std::uint32_t> ids;
     int near = 0, facing = 0;
+    std::map<std::uint32_t, glm::dvec2> last_seen;
     for (int k = 0; k < 1500; ++k) {
       const auto x0 = sim.core().agents().x, y0 = sim.core().agents().y;
       sim.step(0.04);
       const auto& a = sim.core().agents();
       for (std::size_t i = 0; i < x0.size(); ++i) walls.check(x0[i], y0[i], a.x[i], a.y[i]);
+      for (const AgentView& v : sim.agents()) last_seen[v.id] = v.position;
       for (const AgentView& v : sim.agents()) {
         ids.insert(v.id);
         CHECK(v.id >= 1);
@@ -97,10 +100,59 @@ TEST_SUITE("crowd") {
     CHECK(late_after > 0);
     CHECK(walls.crossings == 0);
     CHECK(walls.too_close == 0);
-    // At the end the visit is over and everybody has left through the entry door.
+    // At the end the visit is over and everybody has left through the entry door: each was
+    // last seen beyond its wall line (x = 0), in front of the opening.
     CHECK(sim.agents().empty());
+    CHECK(last_seen.size() == 6);
+    for (const auto& [id, p] : last_seen) {
+      CHECK(p.x < 0.0);
+      CHECK(std::abs(p.y - 3.0) < 0.6);
+    }
     CHECK(near >= 5);
     CHECK(facing >= 3);
+  }
+
+  TEST_CASE("members appear one after another outside their door and walk in through it") {
+    const synmov::Scene s = two_room_scene();  // door "in" at (0, 3), 1.2 m, room a at x > 0
+    SimulationOptions opt;
+    opt.animate = false;
+    CrowdSimulation sim(s, nullptr, opt);
+    crowd_test::CrossingChecker walls{boxes_of(sim.core().obstacles()), opt.params.radius};
+    const double face = 0.5 * s.plan.wall_thickness, half_gap = 0.6;
+    std::map<std::uint32_t, double> first_time;
+    std::map<std::uint32_t, int> crossings;
+    for (int k = 0; k < 300; ++k) {
+      const auto x0 = sim.core().agents().x, y0 = sim.core().agents().y;
+      sim.step(0.04);
+      const auto& a = sim.core().agents();
+      for (std::size_t i = 0; i < x0.size(); ++i) {
+        walls.check(x0[i], y0[i], a.x[i], a.y[i]);
+        // Crossing the wall line x = 0: only through the opening, clear of both jambs.
+        if (x0[i] < 0.0 && a.x[i] >= 0.0) {
+          const double y = y0[i] + (a.y[i] - y0[i]) * (0.0 - x0[i]) / (a.x[i] - x0[i]);
+          CHECK(std::abs(y - 3.0) <= half_gap - opt.params.radius + 1e-9);
+          ++crossings[a.id[i]];
+        }
+      }
+      for (const AgentView& v : sim.agents()) {
+        if (v.group != 0 || first_time.count(v.id)) continue;
+        first_time[v.id] = sim.time();
+        // First seen beyond the wall, on the far side from the room, in front of the door.
+        CHECK(v.position.x < -face - opt.params.radius);
+        CHECK(std::abs(v.position.y - 3.0) < half_gap);
+      }
+    }
+    REQUIRE(first_time.size() == 4);
+    double last = -1.0;
+    for (const auto& [id, t] : first_time) {
+      CHECK(t > last);  // one after another, in id order
+      last = t;
+      CHECK(crossings[id] == 1);
+    }
+    for (const AgentView& v : sim.agents())
+      if (v.group == 0) CHECK(v.position.x > face + opt.params.radius);  // all inside
+    CHECK(walls.crossings == 0);
+    CHECK(walls.too_close == 0);
   }
 
   TEST_CASE("the scene simulation is bit-identical on 1 and 2 threads") {

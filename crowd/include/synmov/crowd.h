@@ -268,8 +268,6 @@ struct SimulationOptions {
   /// Followers' preferred speed = this times the group's leader speed (capped at max_speed),
   /// so they keep up with the leader, 1.
   double follower_speed_factor = 1.2;
-  /// A member of a group whose leader has left is taken out within this of the exit, m.
-  double exit_reach = 1.5;
 };
 
 /// One person as seen from outside.
@@ -284,10 +282,11 @@ struct AgentView {
   int dominant_exhibit = -1;  ///< index into Scene::exhibits, -1 none
 };
 
-/// Visitor groups of a scene: they enter through their door at their entry time (members
-/// spawned deterministically from RandomStream(seed, group, member)), follow their leader
-/// (driven by the dominant interest field, fields/), stand and look at what they enjoy, and
-/// leave when the time budget is spent.
+/// Visitor groups of a scene: they enter through their door from outside from their entry time
+/// on, one member after another (each appears beyond the wall on the far side of the door and
+/// walks in; jitter from RandomStream(seed, group, member)), follow their leader (driven by the
+/// dominant interest field, fields/), stand and look at what they enjoy, and leave through the
+/// same door when the time budget is spent (docs/crowd.md section 4).
 class CrowdSimulation {
  public:
   /// Throws SceneError / Error on bad groups (unknown door, speed <= 0, no reachable exhibit
