@@ -137,7 +137,7 @@ bool contains(const std::string& s, const std::string& part) {
 TEST_SUITE("world") {
   TEST_CASE("a World resumed from a checkpoint gives every later frame byte for byte") {
     const synmov::Scene scene = comings_and_goings();
-    constexpr int kLast = 180;  // 7.2 s
+    constexpr int kLast = 260;  // 10.4 s: the quick group is out through the door by about 9 s
     synmov::World ref(scene, no_bake(1));
     std::vector<std::string> frames;
     std::vector<synmov::FrameContent> content;
