@@ -345,6 +345,13 @@ void Animator::step(const CharacterInput& input, double dt) {
   state_.velocity = input.velocity;
 }
 
+JointRotations joints_from_body_angles(double torso_yaw, double head_yaw, double head_pitch) {
+  JointRotations out;
+  out.torso = quat_from_ypr(torso_yaw, 0.0, 0.0);
+  out.head = quat_from_ypr(head_yaw - torso_yaw, head_pitch, 0.0);
+  return out;
+}
+
 JointRotations look_at(const glm::dvec3& position, double heading, const glm::dvec3& target,
                        double eye_height, const JointLimits& torso_limits,
                        const JointLimits& head_limits, const JointRotations* previous) {

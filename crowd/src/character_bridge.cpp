@@ -1,6 +1,8 @@
 // Characters from characters/ (see character_bridge.h).
 #include "character_bridge.h"
+
 #include "synmov/base/detmath.h"
+#include "synmov/crowd.h"
 
 #include <cmath>
 
@@ -63,7 +65,8 @@ void CharacterBridge::add(std::uint32_t id, glm::dvec2 p, glm::dvec2 v, double h
 }
 
 void CharacterBridge::update(std::uint32_t id, glm::dvec2 p, glm::dvec2 v, double heading,
-                             const std::optional<glm::dvec3>& look, double dt) {
+                             const std::optional<glm::dvec3>& look, double dt,
+                             const VisitorDrive* client) {
   Impl& m = *impl_;
   const std::size_t k = id - 1;
   if (m.animate) {
@@ -71,7 +74,9 @@ void CharacterBridge::update(std::uint32_t id, glm::dvec2 p, glm::dvec2 v, doubl
     in.position = glm::dvec3(p, 0.0);
     in.velocity = v;
     in.heading = heading;
-    if (look) {
+    if (client && client->has_joints) {
+      in.joints = joints_from_body_angles(client->torso_yaw, client->head_yaw, client->head_pitch);
+    } else if (look) {
       const JointRotations* prev = &m.animators[k]->state().joints;
       in.joints = look_at(in.position, heading, *look, kEyeShare * m.heights[k],
                           m.config.torso_limits, m.config.head_limits, prev);
@@ -174,7 +179,7 @@ void CharacterBridge::add(std::uint32_t id, glm::dvec2, glm::dvec2, double) {
   if (impl_->cls.size() < id) impl_->cls.resize(id, 0);
 }
 void CharacterBridge::update(std::uint32_t id, glm::dvec2, glm::dvec2 v, double,
-                             const std::optional<glm::dvec3>&, double) {
+                             const std::optional<glm::dvec3>&, double, const VisitorDrive*) {
   const double s = std::sqrt(v.x * v.x + v.y * v.y);
   impl_->cls[id - 1] = s < 0.15 ? 0 : (s < 2.0 ? 1 : 2);
 }

@@ -16,6 +16,8 @@
 
 namespace synmov::crowd {
 
+struct VisitorDrive;  // synmov/crowd.h
+
 class CharacterBridge {
  public:
   /// `animate`: keep a full animator (phase, joints) per person so posed meshes can be made;
@@ -26,8 +28,11 @@ class CharacterBridge {
   /// A new person (ids dense from 1 in spawn order).
   void add(std::uint32_t id, glm::dvec2 position, glm::dvec2 velocity, double heading);
   /// Advances person `id` by dt seconds; `look` is a world point to look at, if any.
+  /// `client`, when it has joints, sets the joint targets instead (a visitor a character client
+  /// holds, issue 17).
   void update(std::uint32_t id, glm::dvec2 position, glm::dvec2 velocity, double heading,
-              const std::optional<glm::dvec3>& look, double dt);
+              const std::optional<glm::dvec3>& look, double dt,
+              const VisitorDrive* client = nullptr);
   /// Person `id` has left: frees its model and animator (about 0.9 MB each; a day of visitors
   /// kept them all). Its class stays readable; it must not be updated or posed again.
   void remove(std::uint32_t id);

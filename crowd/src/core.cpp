@@ -366,6 +366,15 @@ std::uint32_t CrowdCore::add_agent(glm::dvec2 p, glm::dvec2 v, int group, double
   return id;
 }
 
+void CrowdCore::set_agent_group(std::size_t agent, int group) {
+  if (agent >= a_.size())
+    throw Error("crowd: set_agent_group: unknown agent " + std::to_string(agent));
+  if (group < 0 || group >= int(groups_.size()))
+    throw Error("crowd: set_agent_group: unknown group " + std::to_string(group));
+  a_.group[agent] = group;
+  a_.trail_seq[agent] = groups_[std::size_t(group)].trail.newest_seq();
+}
+
 void CrowdCore::deactivate(std::size_t agent) {
   active_.at(agent) = 0;
 }

@@ -2,6 +2,7 @@
 // (leader_source.cpp) and animation from characters/ (character_bridge.cpp).
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "character_bridge.h"
 #include "leader_source.h"
@@ -59,6 +60,10 @@ struct CrowdSimulation::Impl {
   };
   std::vector<G> groups;
   std::vector<int> agent_scene_group;  // by agent index
+  // By agent index: the core group of the visitor's own (made when a client first takes it
+  // over, kept after), or -1.
+  std::vector<int> own_group;
+  std::map<std::uint32_t, VisitorDrive> held;  // visitors a client holds, by id
   double time = 0;
 
   // Where member m of group g first appears: beyond the wall on the far side of its entry door
@@ -91,6 +96,7 @@ struct CrowdSimulation::Impl {
     const std::uint32_t id = core->add_agent(p, glm::dvec2(0.0), grp.core_group, pref);
     grp.members.push_back(id - 1);
     agent_scene_group.push_back(int(g));
+    own_group.push_back(-1);
     chars->add(id, p, glm::dvec2(0.0), det::atan2(e.inward.y, e.inward.x));
   }
 
@@ -252,6 +258,12 @@ void CrowdSimulation::step(double dt) {
     grp.leader = m.leaders->state(g);
     m.push_drive(g);
   }
+  // Held visitors' own leaders stand at their client's targets (recorded on their trails).
+  for (const auto& [id, d] : m.held) {
+    GroupDrive gd;
+    gd.leader = d.target;
+    m.core->set_drive(m.own_group[id - 1], std::move(gd));
+  }
   m.core->step(dt, m.opt.threads);
   m.time += dt;
   const auto& A = m.core->agents();
@@ -265,7 +277,9 @@ void CrowdSimulation::step(double dt) {
         continue;
       }
       const glm::dvec2 p(A.x[i], A.y[i]), v(A.vx[i], A.vy[i]);
-      if (grp.leader.left && m.through_exit(g, p)) {
+      const auto held = m.held.find(A.id[i]);
+      const VisitorDrive* client = held == m.held.end() ? nullptr : &held->second;
+      if (!client && grp.leader.left && m.through_exit(g, p)) {
         m.core->deactivate(i);
         m.chars->remove(A.id[i]);
         ++gone;
@@ -273,7 +287,7 @@ void CrowdSimulation::step(double dt) {
       }
       std::optional<glm::dvec3> look;
       if (grp.leader.standing && geo::length(v) < kLookSpeed) look = grp.leader.look_at;
-      m.chars->update(A.id[i], p, v, A.heading[i], look, dt);
+      m.chars->update(A.id[i], p, v, A.heading[i], client ? std::nullopt : look, dt, client);
     }
     if (grp.leader.left && gone == grp.members.size()) grp.left = true;
   }
@@ -290,6 +304,16 @@ void CrowdSimulation::save_state(BinaryWriter& w) const {
     w.vec(g.members, [](BinaryWriter& w2, std::size_t i) { w2.u64(i); });
   }
   w.vec(m.agent_scene_group, [](BinaryWriter& w2, int g) { w2.i32(g); });
+  w.vec(m.own_group, [](BinaryWriter& w2, int g) { w2.i32(g); });
+  w.u64(m.held.size());
+  for (const auto& [id, d] : m.held) {  // std::map: by id
+    w.u32(id);
+    w.vec2(d.target);
+    w.boolean(d.has_joints);
+    w.f64(d.torso_yaw);
+    w.f64(d.head_yaw);
+    w.f64(d.head_pitch);
+  }
   m.core->save_state(w);
   m.leaders->save_state(w);
   m.chars->save_state(w);
@@ -317,6 +341,26 @@ void CrowdSimulation::load_state(BinaryReader& r) {
   }
   std::vector<int> agent_group =
       r.vec<int>("agent groups", 4, [](BinaryReader& r2) { return r2.i32("agent group"); });
+  const std::size_t own_at = r.offset();
+  std::vector<int> own =
+      r.vec<int>("own groups", 4, [](BinaryReader& r2) { return r2.i32("own group"); });
+  std::map<std::uint32_t, VisitorDrive> held;
+  const std::size_t nheld = r.count("held visitor count", 4 + 16 + 1 + 24);
+  for (std::size_t k = 0; k < nheld; ++k) {
+    const std::size_t at_k = r.offset();
+    const std::uint32_t id = r.u32("held visitor id");
+    VisitorDrive d;
+    d.target = r.vec2("held visitor target");
+    d.has_joints = r.boolean("held visitor has joints");
+    d.torso_yaw = r.f64("held visitor torso yaw");
+    d.head_yaw = r.f64("held visitor head yaw");
+    d.head_pitch = r.f64("held visitor head pitch");
+    if (!std::isfinite(d.target.x) || !std::isfinite(d.target.y) || !std::isfinite(d.torso_yaw) ||
+        !std::isfinite(d.head_yaw) || !std::isfinite(d.head_pitch))
+      r.fail("held visitor " + std::to_string(id) + " has a non-finite drive", at_k);
+    if (!held.emplace(id, d).second)
+      r.fail("held visitor " + std::to_string(id) + " is listed twice", at_k);
+  }
   m.core->load_state(r);
   at = r.offset();
   m.leaders->load_state(r);
@@ -325,6 +369,16 @@ void CrowdSimulation::load_state(BinaryReader& r) {
   // The parts must agree with each other: every index used later is checked here.
   const auto& A = m.core->agents();
   const std::size_t n = A.size();
+  if (own.size() != n) r.fail("own groups for " + std::to_string(own.size()) + " agents", own_at);
+  for (std::size_t i = 0; i < n; ++i)
+    if (own[i] < -1 || own[i] >= m.core->group_count())
+      r.fail("agent " + std::to_string(i) + " has an unknown own group", own_at);
+  for (const auto& [id, d] : held)
+    if (id < 1 || id > n || own[id - 1] < 0 || !m.core->active(id - 1) ||
+        A.group[id - 1] != own[id - 1])
+      r.fail(
+          "held visitor " + std::to_string(id) + " is not a present visitor in a group of its own",
+          own_at);
   if (agent_group.size() != n || m.chars->size() != n)
     r.fail("the crowd has " + std::to_string(n) + " agents, its groups list " +
                std::to_string(agent_group.size()) + " and its characters " +
@@ -339,7 +393,8 @@ void CrowdSimulation::load_state(BinaryReader& r) {
       r.fail("group " + std::to_string(g) + " is inconsistent (entered, core group, leader)",
              group_at[g]);
     for (std::size_t i : grp.members) {
-      if (i >= n || owner[i] != -1 || agent_group[i] != int(g) || A.group[i] != grp.core_group)
+      if (i >= n || owner[i] != -1 || agent_group[i] != int(g) ||
+          (A.group[i] != grp.core_group && !(held.count(A.id[i]) && A.group[i] == own[i])))
         r.fail("group " + std::to_string(g) + " lists agent " + std::to_string(i) +
                    " that is not its own",
                group_at[g]);
@@ -354,6 +409,8 @@ void CrowdSimulation::load_state(BinaryReader& r) {
   m.time = time;
   m.groups = std::move(groups);
   m.agent_scene_group = std::move(agent_group);
+  m.own_group = std::move(own);
+  m.held = std::move(held);
   // What the last step gave the core from the leaders, rebuilt from them: the leaders have not
   // moved since (their state is the one LeaderSource::state and interest_gradient read).
   for (std::size_t g = 0; g < m.groups.size(); ++g) {
@@ -362,6 +419,39 @@ void CrowdSimulation::load_state(BinaryReader& r) {
     grp.leader = m.leaders->state(g);
     if (!grp.left) m.core->set_interest_gradient(grp.core_group, m.leaders->interest_gradient(g));
   }
+}
+
+void CrowdSimulation::set_visitor_drive(std::uint32_t id,
+                                        const std::optional<VisitorDrive>& drive) {
+  Impl& m = *impl_;
+  const auto& A = m.core->agents();
+  if (id < 1 || id > A.size() || !m.core->active(id - 1))
+    throw Error("crowd: set_visitor_drive: no present visitor has id " + std::to_string(id));
+  const std::size_t i = id - 1;
+  if (!drive) {
+    if (m.held.erase(id))
+      m.core->set_agent_group(i, m.groups[std::size_t(m.agent_scene_group[i])].core_group);
+    return;
+  }
+  const VisitorDrive& d = *drive;
+  if (!std::isfinite(d.target.x) || !std::isfinite(d.target.y) || !std::isfinite(d.torso_yaw) ||
+      !std::isfinite(d.head_yaw) || !std::isfinite(d.head_pitch))
+    throw Error("crowd: set_visitor_drive: visitor " + std::to_string(id) +
+                ": target or joint angles not finite");
+  if (m.own_group[i] < 0) m.own_group[i] = m.core->add_group(d.target);
+  if (!m.held.count(id)) {
+    GroupDrive gd;
+    gd.leader = d.target;
+    m.core->set_drive(m.own_group[i], std::move(gd));
+    m.core->set_agent_group(i, m.own_group[i]);
+  }
+  m.held[id] = d;
+}
+
+double CrowdSimulation::visitor_speed(std::uint32_t id) const {
+  const auto& A = impl_->core->agents();
+  if (id < 1 || id > A.size()) throw Error("crowd: no visitor has id " + std::to_string(id));
+  return A.pref_speed[id - 1];
 }
 
 std::vector<AgentView> CrowdSimulation::agents() const {

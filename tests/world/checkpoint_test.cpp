@@ -134,7 +134,65 @@ bool contains(const std::string& s, const std::string& part) {
 
 }  // namespace
 
+// The commands of the driven-person checkpoint test, by the frame they are given after (the
+// command takes effect at the next frame): visitor 1 walks to the statue's far room with its
+// head turned, the placed walker (id 8) is pushed into the wall, then released.
+void drive(synmov::World& w, int frame) {
+  using synmov::PersonCommand;
+  if (frame == 60) {
+    PersonCommand c;
+    c.id = 1;
+    c.target = {12, 3};
+    c.head_yaw = 0.5;
+    w.command_person(c);
+    c = PersonCommand{};
+    c.id = 8;
+    c.kind = PersonCommand::Kind::Velocity;
+    c.target = {0, 1.0};
+    w.command_person(c);
+  }
+  if (frame == 110) {
+    PersonCommand c;
+    c.id = 8;
+    c.kind = PersonCommand::Kind::Release;
+    w.command_person(c);
+  }
+}
+
 TEST_SUITE("world") {
+  TEST_CASE("a World resumed from a checkpoint with driven people gives every later frame") {
+    const synmov::Scene scene = comings_and_goings();
+    constexpr int kLast = 200, kSave = 80;
+    synmov::World ref(scene, no_bake(1));
+    std::vector<std::string> frames;
+    for (int f = 0; f <= kLast; ++f) {
+      frames.push_back(frame_bytes(ref.people_at(f)));
+      drive(ref, f);
+      if (f == 61) CHECK(ref.driven_people() == std::vector<std::uint16_t>{1, 8});
+      if (f == 111) CHECK(ref.driven_people() == std::vector<std::uint16_t>{1});
+    }
+    std::string saved;
+    {
+      synmov::World saver(scene, no_bake(1));
+      for (int f = 0; f <= kSave; ++f) {
+        saver.people_at(f);
+        drive(saver, f);
+      }
+      saved = saver.checkpoint();
+    }
+    synmov::World resumed(scene, no_bake(2));
+    REQUIRE(resumed.restore_checkpoint(saved, "driven") == kSave);
+    CHECK(resumed.driven_people() == std::vector<std::uint16_t>{1, 8});
+    CHECK(frame_bytes(resumed.people_at(kSave)) == frames[kSave]);
+    for (int f = kSave + 1; f <= kLast; ++f) {
+      CAPTURE(f);
+      REQUIRE(frame_bytes(resumed.people_at(f)) == frames[std::size_t(f)]);
+      drive(resumed, f);
+    }
+    // The commands are in the log: the resumed World asked for an earlier frame replays them.
+    CHECK(frame_bytes(resumed.people_at(150)) == frames[150]);
+  }
+
   TEST_CASE("a World resumed from a checkpoint gives every later frame byte for byte") {
     const synmov::Scene scene = comings_and_goings();
     constexpr int kLast = 260;  // 10.4 s: the quick group is out through the door by about 9 s
@@ -261,8 +319,10 @@ TEST_SUITE("world") {
     }
     {
       std::string bad = good;
-      bad[8] = 2;  // little-endian u32 version 2
-      refused(bad, "format version 2, this synmov reads version 1");
+      const std::uint32_t next = synmov::World::kCheckpointVersion + 1;
+      bad[8] = char(next);  // little-endian u32: the version after this build's
+      refused(bad, "format version " + std::to_string(next) + ", this synmov reads version " +
+                       std::to_string(synmov::World::kCheckpointVersion));
     }
     {
       synmov::World other(comings_and_goings(8), no_bake(1));  // another seed: another scene

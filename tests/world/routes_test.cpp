@@ -206,3 +206,213 @@ TEST_SUITE("world") {
     }
   }
 }
+
+namespace {
+
+synmov::WorldOptions no_bake() {
+  synmov::WorldOptions wo;
+  wo.texel_size = 0;
+  wo.bake_cache = "";
+  return wo;
+}
+
+const synmov::PersonState* person(const synmov::FrameContent& c, std::uint16_t id) {
+  for (const synmov::PersonState& p : c.people)
+    if (p.id == id) return &p;
+  return nullptr;
+}
+
+// Person `id` at `frame` (present: the test fails otherwise), by value.
+synmov::PersonState person_at(synmov::World& w, int frame, std::uint16_t id) {
+  const synmov::FrameContent c = w.people_at(frame);
+  const synmov::PersonState* p = person(c, id);
+  REQUIRE(p != nullptr);
+  return *p;
+}
+
+std::string command_error(synmov::World& w, const synmov::PersonCommand& c) {
+  try {
+    w.command_person(c);
+  } catch (const synmov::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_SUITE("world") {
+  TEST_CASE(
+      "a driven visitor sent to a goal two rooms away arrives, never within its radius of "
+      "a wall") {
+    const Scene scene = synmov::builtin_museum();
+    const synmov::PlanLayout layout = synmov::plan_layout(scene);
+    synmov::World world(scene, no_bake());
+    world.people_at(100);  // the family is in (4 s)
+    synmov::PersonCommand c;
+    c.id = 1;
+    c.target = {-2.5, 13.0};  // egypt: through entrance_modern and modern_egypt
+    c.head_yaw = 0.4;
+    world.command_person(c);
+    CHECK(world.driven_people().empty());  // from the next frame on
+    world.people_at(101);
+    CHECK(world.driven_people() == std::vector<std::uint16_t>{1});
+    double closest = INFINITY, best = INFINITY;
+    std::set<int> rooms;
+    for (int f = 101; f <= 1000; ++f) {
+      const synmov::FrameContent content = world.people_at(f);
+      const synmov::PersonState* p = person(content, 1);
+      REQUIRE(p != nullptr);
+      const double wd = wall_distance(scene, layout, p->position);
+      closest = std::min(closest, wd);
+      best = std::min(best, glm::length(p->position - c.target));
+      rooms.insert(room_of(scene, p->position));
+    }
+    CHECK(closest >= synmov::kPlacedPersonRadius);
+    CHECK(best < 0.3);
+    CHECK(rooms.count(2) == 1);                                      // through modern
+    CHECK(room_of(scene, person_at(world, 1000, 1).position) == 3);  // in egypt
+  }
+
+  TEST_CASE("a velocity into a wall stops at the wall; release gives the person back") {
+    const Scene scene = synmov::builtin_museum();
+    synmov::World world(scene, no_bake());
+    const std::uint16_t visitor_a = std::uint16_t(scene.placed_person_id(1));  // at (12, 1)
+    world.people_at(10);
+    synmov::PersonCommand c;
+    c.id = visitor_a;
+    c.kind = synmov::PersonCommand::Kind::Velocity;
+    c.target = {0.0, -1.0};  // the renaissance room's wall at y = -2 (face at -1.9)
+    world.command_person(c);
+    const double stop = -2.0 + 0.1 + synmov::kPlacedPersonRadius;
+    double lowest = INFINITY;
+    for (int f = 11; f <= 150; ++f)
+      lowest = std::min(lowest, person_at(world, f, visitor_a).position.y);
+    const synmov::PersonState end = person_at(world, 150, visitor_a);
+    CHECK(lowest >= stop);
+    CHECK(end.position.y < stop + 0.01);
+    CHECK(end.position.x == doctest::Approx(12.0));
+    CHECK(glm::length(end.velocity) < 1e-9);
+    // Released: it walks back to where it left its placement and stands there again.
+    c.kind = synmov::PersonCommand::Kind::Release;
+    world.command_person(c);
+    CHECK(world.driven_people().size() == 1);  // until the next frame
+    world.people_at(151);
+    CHECK(world.driven_people().empty());
+    const synmov::PersonState back = person_at(world, 300, visitor_a);
+    CHECK(glm::length(back.position - glm::dvec2(12, 1)) < 1e-9);
+    CHECK(back.velocity == glm::dvec2(0.0));
+    CHECK(back.heading == scene.people[1].heading);
+  }
+
+  TEST_CASE("a released placed person resumes its route where it left it") {
+    const Scene scene = museum_placed_only();
+    synmov::World world(scene, no_bake());
+    const std::uint16_t guard = std::uint16_t(scene.placed_person_id(0));
+    const synmov::PlanRouter router(scene, synmov::kPlacedPersonRadius);
+    const synmov::PersonTrack track = synmov::person_tracks(scene, router)[0];
+    const glm::dvec2 left = person_at(world, 50, guard).position;
+    synmov::PersonCommand c;
+    c.id = guard;
+    c.target = {2.0, 6.5};
+    world.command_person(c);
+    const glm::dvec2 there = person_at(world, 200, guard).position;
+    CHECK(glm::length(there - c.target) < 1e-9);
+    c.kind = synmov::PersonCommand::Kind::Release;
+    world.command_person(c);
+    // Back at the point it left by frame 400, then on its route running late by the time away.
+    bool passed = false;
+    for (int f = 201; f <= 400 && !passed; ++f)
+      passed = glm::length(person_at(world, f, guard).position - left) < 1e-9;
+    CHECK(passed);
+    const int back_at = world.people_frame();
+    for (int k = 1; k <= 100; ++k) {
+      const synmov::PersonState q = person_at(world, back_at + k, guard);
+      const synmov::PersonState* p = &q;
+      const synmov::TrackPose pose = synmov::track_pose(track, (50 + k) / scene.fps);
+      CHECK(glm::length(p->position - pose.position) < 1e-6);
+    }
+  }
+
+  TEST_CASE("bad person commands give errors naming the field") {
+    synmov::World world(synmov::builtin_museum(), no_bake());
+    world.people_at(10);
+    using K = synmov::PersonCommand::Kind;
+    const auto err = [&](std::uint16_t id, K kind, glm::dvec2 target, const char* field,
+                         std::optional<double> head_yaw = std::nullopt) {
+      synmov::PersonCommand c;
+      c.id = id;
+      c.kind = kind;
+      c.target = target;
+      c.head_yaw = head_yaw;
+      const std::string e = command_error(world, c);
+      CAPTURE(e);
+      CHECK(e.find(std::string(": ") + field + ": ") != std::string::npos);
+      return e;
+    };
+    CHECK(err(0, K::Goal, {3, 3}, "id").find("no person has id 0") != std::string::npos);
+    err(999, K::Goal, {3, 3}, "id");
+    CHECK(err(15, K::Goal, {3, 3}, "id").find("not present") != std::string::npos);  // tourist
+    err(16, K::Goal, {NAN, 3}, "target");
+    CHECK(err(16, K::Goal, {40, 3}, "target").find("off the floor plan") != std::string::npos);
+    err(16, K::Goal, {5, 4}, "target");  // the welcome statue
+    CHECK(err(16, K::Velocity, {20, 0}, "target").find("above") != std::string::npos);
+    err(16, K::Velocity, {1, 0}, "head_yaw", NAN);
+    err(16, K::Velocity, {1, 0}, "head_yaw", 100.0);
+    CHECK(world.driven_people().empty());
+  }
+
+  TEST_CASE("two Worlds given the same commands at the same frames give the same people") {
+    const auto run = [](std::vector<synmov::FrameContent>& out) {
+      synmov::World w(synmov::builtin_museum(), no_bake());
+      for (int f = 0; f <= 200; ++f) {
+        out.push_back(w.people_at(f));
+        synmov::PersonCommand c;
+        if (f == 80) {
+          c.id = 2;
+          c.kind = synmov::PersonCommand::Kind::Velocity;
+          c.target = {1.0, 0.5};
+          c.torso_yaw = 0.3;
+          w.command_person(c);
+          c = synmov::PersonCommand{};
+          c.id = 16;
+          c.target = {8, 6};
+          w.command_person(c);
+        }
+        if (f == 150) {
+          c.id = 2;
+          c.kind = synmov::PersonCommand::Kind::Release;
+          w.command_person(c);
+        }
+      }
+      // Asked again from the start: the logged commands are replayed.
+      out.push_back(w.people_at(120));
+    };
+    std::vector<synmov::FrameContent> a, b;
+    run(a);
+    run(b);
+    REQUIRE(a.size() == b.size());
+    bool differs_from_undriven = false;
+    synmov::World plain(synmov::builtin_museum(), no_bake());
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      CAPTURE(k);
+      REQUIRE(a[k].people.size() == b[k].people.size());
+      for (std::size_t i = 0; i < a[k].people.size(); ++i) {
+        CHECK(a[k].people[i].position == b[k].people[i].position);
+        CHECK(a[k].people[i].velocity == b[k].people[i].velocity);
+        CHECK(a[k].people[i].heading == b[k].people[i].heading);
+      }
+      REQUIRE(a[k].dynamic.size() == b[k].dynamic.size());
+      for (std::size_t m = 0; m < a[k].dynamic.size(); ++m)
+        CHECK(a[k].dynamic[m].positions == b[k].dynamic[m].positions);
+    }
+    const synmov::FrameContent undriven = plain.people_at(120);
+    for (std::size_t i = 0; i < undriven.people.size(); ++i)
+      differs_from_undriven =
+          differs_from_undriven || undriven.people[i].position != a[120].people[i].position;
+    CHECK(differs_from_undriven);
+    CHECK(a.back().people.size() == a[120].people.size());
+    for (std::size_t i = 0; i < a[120].people.size(); ++i)
+      CHECK(a.back().people[i].position == a[120].people[i].position);
+  }
+}

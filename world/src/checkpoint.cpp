@@ -83,6 +83,88 @@ void put_scene(BinaryWriter& w, const Scene& s) {
   });
 }
 
+void write_command(BinaryWriter& w, const PersonCommand& c) {
+  w.u32(c.id);
+  w.u8(std::uint8_t(c.kind));
+  w.vec2(c.target);
+  for (const std::optional<double>& a : {c.head_yaw, c.head_pitch, c.torso_yaw}) {
+    w.boolean(a.has_value());
+    if (a) w.f64(*a);
+  }
+}
+
+PersonCommand read_command(BinaryReader& r) {
+  PersonCommand c;
+  const std::size_t at = r.offset();
+  const std::uint32_t id = r.u32("command person id");
+  if (id < 1 || id > 65535) r.fail("command person id " + std::to_string(id) + " is unknown", at);
+  c.id = std::uint16_t(id);
+  const std::uint8_t kind = r.u8("command kind");
+  if (kind > 2) r.fail("command kind " + std::to_string(kind) + " is unknown", at);
+  c.kind = PersonCommand::Kind(kind);
+  c.target = r.vec2("command target");
+  for (std::optional<double>* a : {&c.head_yaw, &c.head_pitch, &c.torso_yaw})
+    if (r.boolean("command joint given")) *a = r.f64("command joint target");
+  return c;
+}
+
+void write_driven(BinaryWriter& w, const DrivenPerson& d) {
+  w.boolean(d.visitor);
+  w.u8(std::uint8_t(d.kind));
+  w.vec2(d.target);
+  w.vec(d.path, [](BinaryWriter& q, const glm::dvec2& p) { q.vec2(p); });
+  w.u64(d.next);
+  w.f64(d.along);
+  w.boolean(d.has_joints);
+  w.f64(d.torso_yaw);
+  w.f64(d.head_yaw);
+  w.f64(d.head_pitch);
+}
+
+DrivenPerson read_driven(BinaryReader& r) {
+  DrivenPerson d;
+  const std::size_t at = r.offset();
+  d.visitor = r.boolean("driven visitor");
+  const std::uint8_t kind = r.u8("driven kind");
+  if (kind > 1) r.fail("driven kind " + std::to_string(kind) + " is not goal or velocity", at);
+  d.kind = PersonCommand::Kind(kind);
+  d.target = r.vec2("driven target");
+  d.path = r.vec<glm::dvec2>("driven path", 16, [](BinaryReader& q) { return q.vec2("waypoint"); });
+  d.next = r.u64("driven next waypoint");
+  if (d.kind == PersonCommand::Kind::Goal && (d.path.empty() || d.next >= d.path.size()))
+    r.fail("driven path and waypoint do not fit", at);
+  d.along = r.f64("driven distance walked");
+  d.has_joints = r.boolean("driven joints given");
+  d.torso_yaw = r.f64("driven torso yaw");
+  d.head_yaw = r.f64("driven head yaw");
+  d.head_pitch = r.f64("driven head pitch");
+  return d;
+}
+
+void write_off_route(BinaryWriter& w, const PlacedOffRoute& o) {
+  w.f64(o.delay);
+  w.boolean(o.off);
+  w.vec2(o.position);
+  w.vec2(o.velocity);
+  w.f64(o.heading);
+  w.f64(o.left_at);
+  w.vec(o.back, [](BinaryWriter& q, const glm::dvec2& p) { q.vec2(p); });
+  w.f64(o.back_along);
+}
+
+PlacedOffRoute read_off_route(BinaryReader& r) {
+  PlacedOffRoute o;
+  o.delay = r.f64("route delay");
+  o.off = r.boolean("off route");
+  o.position = r.vec2("off-route position");
+  o.velocity = r.vec2("off-route velocity");
+  o.heading = r.f64("off-route heading");
+  o.left_at = r.f64("route time left at");
+  o.back = r.vec<glm::dvec2>("path back", 16, [](BinaryReader& q) { return q.vec2("waypoint"); });
+  o.back_along = r.f64("distance walked back");
+  return o;
+}
+
 std::string digest(std::string_view bytes) {
   return sha256_hex(std::span<const std::uint8_t>(
       reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
@@ -150,6 +232,18 @@ std::string World::checkpoint() const {
 #endif
   payload.vec(people_->animators,
               [](BinaryWriter& w, const Animator& a) { write_character_state(w, a.state()); });
+  // Version 2 (issue 17): the character clients' commands, the driven people and the placed
+  // people's departures from their routes.
+  payload.vec(commands_, [](BinaryWriter& w, const std::pair<int, PersonCommand>& e) {
+    w.i32(e.first);
+    write_command(w, e.second);
+  });
+  payload.u64(people_->driven.size());
+  for (const auto& [id, d] : people_->driven) {  // std::map: by id
+    payload.u32(id);
+    write_driven(payload, d);
+  }
+  payload.vec(people_->placed, write_off_route);
   BinaryWriter w;
   w.raw(std::string_view(kMagic, sizeof kMagic));
   w.u32(kCheckpointVersion);
@@ -242,9 +336,41 @@ int World::restore_checkpoint(std::string_view bytes, const std::string& name) {
       p.fail("placed person " + std::to_string(i) + ": " + e.what(), at);
     }
   }
+  std::vector<std::pair<int, PersonCommand>> commands =
+      p.vec<std::pair<int, PersonCommand>>("commands", 4 + 1 + 2 + 16 + 3, [&](BinaryReader& q) {
+        const std::size_t at = q.offset();
+        const int f = q.i32("command frame");
+        if (f < 1) q.fail("command frame " + std::to_string(f) + " is not >= 1", at);
+        return std::pair<int, PersonCommand>(f, read_command(q));
+      });
+  for (std::size_t k = 1; k < commands.size(); ++k)
+    if (commands[k].first < commands[k - 1].first) p.fail("the commands are not by frame");
+  const std::size_t placed_first = scene_.placed_person_id(0);
+  const std::size_t total = placed_first - 1 + scene_.people.size();
+  const std::size_t nd = p.count("driven people", 4 + 1 + 1 + 16 + 8 + 8 + 8 + 1 + 24);
+  for (std::size_t k = 0; k < nd; ++k) {
+    const std::size_t at = p.offset();
+    const std::uint32_t id = p.u32("driven person id");
+    if (id < 1 || id > total) p.fail("driven person " + std::to_string(id) + " is unknown", at);
+    DrivenPerson d = read_driven(p);
+    if (d.visitor != (id < placed_first))
+      p.fail("driven person " + std::to_string(id) + " is of the wrong kind", at);
+    if (!people->driven.emplace(std::uint16_t(id), std::move(d)).second)
+      p.fail("driven person " + std::to_string(id) + " is listed twice", at);
+  }
+  const std::size_t off_at = p.offset();
+  std::vector<PlacedOffRoute> placed =
+      p.vec<PlacedOffRoute>("placed people's routes", 1 + 8 * 8, read_off_route);
+  if (placed.size() != people->animators.size())
+    p.fail(std::to_string(placed.size()) + " placed people's routes for a scene of " +
+               std::to_string(people->animators.size()),
+           off_at);
+  people->placed = std::move(placed);
   if (!p.at_end()) p.fail(std::to_string(p.left()) + " bytes of state left unread");
+  if (!commands.empty() || !people->driven.empty()) make_routers();
   people->frame = int(frame);
   people_ = std::move(people);
+  commands_ = std::move(commands);
   return int(frame);
 }
 

@@ -98,6 +98,7 @@ std::unique_ptr<World::People> World::start_people() const {
     people->ids.push_back(id);
   }
   // Animators keep a reference to their model: made after `models` stops growing.
+  people->placed.resize(scene_.people.size());
   for (std::size_t i = 0; i < scene_.people.size(); ++i) {
     people->animators.emplace_back(people->models[i]);
     people->animators.back().reset(placement_input(tracks_[i], 0.0));
@@ -116,11 +117,17 @@ FrameContent World::people_at(int frame) {
   if (!people_ || people_->frame > frame) people_ = start_people();
   while (people_->frame < frame) {
     ++people_->frame;
+    apply_commands(*people_);
 #ifdef SYNMOV_WORLD_HAVE_CROWD
-    if (people_->crowd) people_->crowd->step(dt);
+    if (people_->crowd) {
+      drive_visitors(*people_);
+      people_->crowd->step(dt);
+    }
 #endif
-    for (std::size_t i = 0; i < people_->animators.size(); ++i)
-      people_->animators[i].step(placement_input(tracks_[i], people_->frame * dt), dt);
+    for (std::size_t i = 0; i < people_->animators.size(); ++i) {
+      advance_placed(*people_, i, dt);
+      people_->animators[i].step(placed_input(*people_, i, people_->frame * dt), dt);
+    }
   }
 #ifdef SYNMOV_WORLD_HAVE_CROWD
   if (people_->crowd) {
@@ -140,7 +147,7 @@ FrameContent World::people_at(int frame) {
 #endif
   // Placed people's ids follow every visitor's, so the list stays sorted by id.
   for (std::size_t i = 0; i < people_->animators.size(); ++i) {
-    const CharacterInput in = placement_input(tracks_[i], c.time);
+    const CharacterInput in = placed_input(*people_, i, c.time);
     PersonState p;
     p.id = people_->ids[i];
     p.role = PersonRole::Placed;

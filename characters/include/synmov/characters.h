@@ -292,6 +292,12 @@ JointRotations look_at(const glm::dvec3& position, double heading, const glm::dv
                        double eye_height, const JointLimits& torso_limits,
                        const JointLimits& head_limits, const JointRotations* previous = nullptr);
 
+/// Joint rotations from angles relative to the body heading (a character client's targets,
+/// issue 17): the torso turned by torso_yaw, the head (which sits on the torso) turned so that
+/// it faces head_yaw from the body and pitched by head_pitch (positive looks down, like
+/// look_at). Radians; the Animator clamps them to the limits and turns at the max rates.
+JointRotations joints_from_body_angles(double torso_yaw, double head_yaw, double head_pitch);
+
 // ---------------------------------------------------------------------------------------------
 // Posing
 

@@ -233,6 +233,10 @@ class CrowdCore {
   /// (a group index out of range, a trail of another capacity, non-finite state); the core is
   /// then unchanged.
   void load_state(BinaryReader& in);
+  /// Moves agent `agent` (index) into group `group`: from the next step it follows that group's
+  /// trail from its newest position (issue 17: a visitor taken over by a client gets a group
+  /// of its own). Throws Error for an unknown agent or group.
+  void set_agent_group(std::size_t agent, int group);
   /// Sets a group's interest gradient alone (no trail record, unlike set_drive).
   void set_interest_gradient(int group, std::function<glm::dvec2(glm::dvec2)> gradient);
 
@@ -282,6 +286,21 @@ struct AgentView {
   int dominant_exhibit = -1;  ///< index into Scene::exhibits, -1 none
 };
 
+/// A character client's hold on one visitor for the next steps (issue 17; world/ keeps the
+/// commands, routes goals and sets this before every step). The visitor leaves its group's
+/// trail for a group of its own whose leader stands at `target`: the same pull, collision
+/// avoidance, visibility rays and swept wall guarantee as every visitor.
+struct VisitorDrive {
+  /// Where the visitor is pulled, world metres: the next waypoint of a routed goal, or the
+  /// visitor's position plus a wished velocity times damping / leader_stiffness (the pull's
+  /// steady state is then that velocity, capped at the preferred speed).
+  glm::dvec2 target{0.0};
+  /// Joint targets relative to the body heading, radians (characters'
+  /// joints_from_body_angles), or none: the joints do what they would (look at exhibits).
+  bool has_joints = false;
+  double torso_yaw = 0.0, head_yaw = 0.0, head_pitch = 0.0;
+};
+
 /// Visitor groups of a scene: they enter through their door from outside from their entry time
 /// on, one member after another (each appears beyond the wall on the far side of the door and
 /// walks in; jitter from RandomStream(seed, group, member)), follow their leader (driven by the
@@ -302,6 +321,14 @@ class CrowdSimulation {
   double time() const;
   /// People present now, sorted by id.
   std::vector<AgentView> agents() const;
+  /// Takes visitor `id` (present) over for the following steps, or with nullopt gives it back
+  /// to its group (it then follows its group's trail from the newest position it can see).
+  /// Throws Error when no present visitor has that id or the target is not finite. Which
+  /// visitors are held and their own groups are part of save_state; the drives themselves are
+  /// the caller's to set again after load_state (world/ does, before every step).
+  void set_visitor_drive(std::uint32_t id, const std::optional<VisitorDrive>& drive);
+  /// The preferred speed of visitor `id`, m/s (what a routed goal is walked at).
+  double visitor_speed(std::uint32_t id) const;
   /// Posed world meshes of every present person (instance_id = person id), for rendering.
   void posed_meshes(std::vector<Mesh>& dynamic, std::vector<Material>& dynamic_materials) const;
   const CrowdCore& core() const;

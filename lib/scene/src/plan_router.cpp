@@ -42,24 +42,29 @@ double heading_of(glm::dvec2 d) {
 
 }  // namespace
 
-PlanRouter::PlanRouter(const Scene& scene, double radius)
+PlanRouter::PlanRouter(const Scene& scene, double radius, double corner_margin)
     : scene_(&scene), radius_(radius), obstacles_(ObstacleMap::from_scene(scene)) {
   if (!(radius > 0.0) || !std::isfinite(radius))
     throw Error("plan router: radius must be finite and > 0 metres");
-  // Close the exterior door openings: a box of wall thickness on the wall line across each.
+  if (!(corner_margin >= kRouteCornerMargin) || !std::isfinite(corner_margin))
+    throw Error("plan router: corner margin must be finite and >= 0.02 metres");
+  // Close the exterior door openings: a box of wall thickness just beyond each (outside the
+  // wall's outer face, one thickness wider than the opening on each side), so the opening
+  // itself stays walkable (a visitor coming in stands there) but nobody routed leaves.
   const PlanLayout layout = plan_layout(scene);
   const double t = scene.plan.wall_thickness;
   for (std::size_t i = 0; i < layout.doors.size(); ++i) {
     const DoorOpening& d = layout.doors[i];
     if (!d.exterior) continue;
-    const glm::dvec2 c = scene.plan.doors[i].at;
-    obstacles_.add_wall(c - d.u * (0.5 * d.width), c + d.u * (0.5 * d.width), t,
+    const glm::dvec2 c = scene.plan.doors[i].at - d.inward * t;
+    const double half = 0.5 * d.width + t;
+    obstacles_.add_wall(c - d.u * half, c + d.u * half, t,
                         "exterior door " + scene.plan.doors[i].id, false);
   }
   obstacles_.finalize();
   // Nodes: each convex obstacle corner pushed out along its bisector to distance
   // radius + margin from both of its edges; kept where a body may stand.
-  const double reach = radius_ + kRouteCornerMargin;
+  const double reach = radius_ + corner_margin;
   for (const Obstacle& o : obstacles_.obstacles()) {
     const std::size_t n = o.polygon.size();
     for (std::size_t i = 0; i < n; ++i) {
@@ -74,7 +79,7 @@ PlanRouter::PlanRouter(const Scene& scene, double radius)
       const double c = glm::dot(b, n1);
       if (!(c > 1e-6)) continue;
       const glm::dvec2 p = v + b * (reach / c);
-      if (standable(p) && clearance(p) >= radius_ + 0.5 * kRouteCornerMargin) nodes_.push_back(p);
+      if (standable(p) && clearance(p) >= radius_ + 0.5 * corner_margin) nodes_.push_back(p);
     }
   }
   if (nodes_.size() > kMaxRouteNodes)

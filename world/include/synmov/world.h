@@ -28,6 +28,8 @@
 
 namespace synmov {
 
+struct CharacterInput;  // synmov/characters.h
+
 /// What a person is in the scene: a member of a visitor group (crowd/, led by the group's
 /// invisible leader) or a person the scene file places (characters/, no leader).
 enum class PersonRole { Visitor, Placed };
@@ -86,6 +88,26 @@ struct CheckpointFile {
 /// of this scene is World::restore_checkpoint's to say.
 std::optional<CheckpointFile> latest_checkpoint_at_or_before(const std::filesystem::path& dir,
                                                              int frame);
+
+/// A character client's order for one person (issue 17). Takes effect at the next frame
+/// people_at produces after the call (the frame after people_frame()).
+struct PersonCommand {
+  std::uint16_t id = 0;  ///< person id (visitor or placed)
+  enum class Kind { Goal, Velocity, Release } kind = Kind::Goal;
+  glm::dvec2 target{0.0};          ///< Goal: floor point to walk to, world m (routed on the floor
+                                   ///< plan); Velocity: wished velocity, world m/s; Release: unused
+  std::optional<double> head_yaw;  ///< joint targets, radians relative to the body heading
+  std::optional<double> head_pitch;
+  std::optional<double> torso_yaw;
+};
+
+/// Placed people walk a commanded goal at this speed, m/s (visitors at their preferred speed).
+inline constexpr double kDrivenWalkSpeed = 1.2;
+/// The largest commanded velocity, m/s (visitors are further capped by the crowd's max_speed).
+inline constexpr double kMaxCommandSpeed = 10.0;
+/// The largest joint target magnitude a command may give, radians (the Animator clamps the
+/// targets to the joint limits; beyond a full turn a number is a mistake).
+inline constexpr double kMaxCommandAngle = 6.283185307179586;
 
 struct WorldOptions {
   bool people = true;  ///< pose people; false: every frame is the static world only
@@ -147,6 +169,28 @@ class World {
   /// so it costs about a ground-truth-only frame per person: ask for it only when needed.
   std::vector<AmodalMask> amodal_masks(Renderer& renderer, const FrameContent& content,
                                        const Camera& camera, int threads = 1) const;
+  // Character clients (issue 17). A driven person is seen by the crowd (collision and
+  // visibility rays) and never crosses a wall: a visitor keeps the crowd's swept guarantee (its
+  // goal is routed on the plan and walked at its preferred speed; a velocity is its pull's
+  // steady state), a placed person walks its goal's route (synmov/scene/plan_router.h) at
+  // kDrivenWalkSpeed or moves at its velocity through the same swept clip (it stops at a wall
+  // and slides along it). Joint targets are the Animator's (clamped to the joint limits,
+  // approached at the joints' max rates); a command without them leaves the joints to what
+  // they would do. Release gives a visitor back to its group (it follows the group's trail
+  // again) and a placed person back to its route: it walks (routed) back to where it left the
+  // route and goes on from the point of the route it left, its route running late by the time
+  // it was away. Commands are remembered with the frame they take effect at, so a World asked
+  // for an earlier frame replays them, and checkpoints hold them and the driven state.
+
+  /// Throws Error naming the field when the id is unknown (or a visitor not present at
+  /// people_frame(), or a visitor in a build without crowd/), a number is not finite, a goal is
+  /// off the floor plan (outside every room or within kPlacedPersonRadius of a wall, pedestal
+  /// or exterior door) or unreachable from where the person is, a speed is above
+  /// kMaxCommandSpeed or an angle above kMaxCommandAngle. Driven state is in checkpoints.
+  void command_person(const PersonCommand& command);
+  /// Ids of persons currently driven by commands (sorted), as of people_frame().
+  std::vector<std::uint16_t> driven_people() const;
+
   /// people_at(frame), then render.
   FrameBuffers render(Renderer& renderer, int frame, const Camera& camera,
                       const RenderOptions& options);
@@ -158,7 +202,7 @@ class World {
   // frame, u64 payload size, payload, sha256 (64 hex characters) of everything before it.
 
   /// Checkpoint format version this build writes and reads.
-  static constexpr std::uint32_t kCheckpointVersion = 1;
+  static constexpr std::uint32_t kCheckpointVersion = 2;
   /// sha256 (hex) of what the people depend on: the scene's content except cameras, name and
   /// source (seed, fps, plan, exhibits, lights, groups, placements), WorldOptions::people and
   /// whether this build simulates visitor groups. A checkpoint of another key is refused.
@@ -190,6 +234,19 @@ class World {
   struct People;
   /// A People at frame 0 (crowd made, placed people reset to their placements).
   std::unique_ptr<People> start_people() const;
+  /// Applies the logged commands that take effect at people.frame (driven.cpp).
+  void apply_commands(People& people) const;
+  /// Before the crowd's step to people.frame: the driven visitors' pulls (driven.cpp).
+  void drive_visitors(People& people) const;
+  /// Moves placed person i's off-route state (driven, or walking back) by one frame.
+  void advance_placed(People& people, std::size_t i, double dt) const;
+  /// What placed person i's animator gets at `time` (the frame people.frame shows; its route
+  /// pose, or its driven state while off the route).
+  CharacterInput placed_input(const People& people, std::size_t i, double time) const;
+  /// command's checks against people (the state at people_frame()); throws Error.
+  void check_command(const People& people, const PersonCommand& command) const;
+  /// Commands by the frame they take effect at (stable within a frame), in call order.
+  std::vector<std::pair<int, PersonCommand>> commands_;
   struct Light;
   struct Lens;
   Scene scene_;
@@ -201,7 +258,12 @@ class World {
   std::unique_ptr<People> people_;
   std::unique_ptr<Lens> lens_;  ///< remap tables of distorted cameras (lens.h; has its mutex)
   std::unique_ptr<PlanRouter> router_;  ///< routes on the plan (null without placed people)
-  std::vector<PersonTrack> tracks_;     ///< per placement: its motion for all time
+  /// Driven visitors' routes: nodes kVisitorCornerMargin from corners, where the crowd's wall
+  /// avoidance lets a visitor pass (made with the first command; null before).
+  std::unique_ptr<PlanRouter> visitor_router_;
+  /// Makes router_ and visitor_router_ when they are not made yet (driven.cpp).
+  void make_routers();
+  std::vector<PersonTrack> tracks_;  ///< per placement: its motion for all time
 };
 
 }  // namespace synmov

@@ -2,12 +2,12 @@
 // placed people built on them (issue 17: placed people never walk through walls).
 //
 // The free space is the building's rooms minus the obstacles of ObstacleMap::from_scene (walls
-// with their door openings, pedestals) and minus the exterior door openings, which the router
-// closes: a routed person stays inside. A route is a polyline whose every point keeps a
-// clearance of at least the body radius from every obstacle (the same guarantee as the crowd's
-// swept wall check). Routes are exact shortest paths in the visibility graph of the obstacles'
-// corners pushed out by radius + kRouteCornerMargin, so they bend only near convex corners and
-// pass doors through their middle part. Deterministic: ties go to the lower node index.
+// with their door openings, pedestals) and minus a box just outside each exterior door opening,
+// which the router closes that way: a routed person stays inside. A route is a polyline whose every
+// point keeps a clearance of at least the body radius from every obstacle (the same guarantee as
+// the crowd's swept wall check). Routes are exact shortest paths in the visibility graph of the
+// obstacles' corners pushed out by radius + kRouteCornerMargin, so they bend only near convex
+// corners and pass doors through their middle part. Deterministic: ties go to the lower node index.
 // Metres, world x-y plane.
 #pragma once
 
@@ -29,9 +29,12 @@ inline constexpr double kRouteCornerMargin = 0.02;
 
 class PlanRouter {
  public:
-  /// The router of `scene`'s plan (a validated plan) for a disc of radius `radius` (> 0, m).
+  /// The router of `scene`'s plan (a validated plan) for a disc of radius `radius` (> 0, m),
+  /// its route nodes `corner_margin` (>= kRouteCornerMargin, m) beyond the radius from their
+  /// corners (a larger margin keeps routes off the corners where the crowd's wall avoidance
+  /// pushes, but may leave passages narrower than 2 (radius + margin) without a route).
   /// Cost: O(N^2) segment tests for N obstacle corners (a few ms for the built-in museum).
-  PlanRouter(const Scene& scene, double radius);
+  PlanRouter(const Scene& scene, double radius, double corner_margin = kRouteCornerMargin);
 
   double radius() const { return radius_; }
   /// Walls, pedestals and the closed exterior door openings.
