@@ -23,7 +23,7 @@ constexpr double kClearanceRange = 1.0;
 constexpr double kFreeRunTolerance = 1e-9;
 // The most route nodes (obstacle corners) a plan may have: the visibility graph costs N^2
 // segment tests to build.
-constexpr std::size_t kMaxRouteNodes = 4096;
+constexpr std::size_t kMaxRouteNodes = 1024;
 
 std::string fmt(double v) {
   char buf[48];
