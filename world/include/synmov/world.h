@@ -94,9 +94,13 @@ std::optional<CheckpointFile> latest_checkpoint_at_or_before(const std::filesyst
 struct PersonCommand {
   std::uint16_t id = 0;  ///< person id (visitor or placed)
   enum class Kind { Goal, Velocity, Release } kind = Kind::Goal;
-  glm::dvec2 target{0.0};          ///< Goal: floor point to walk to, world m (routed on the floor
-                                   ///< plan); Velocity: wished velocity, world m/s; Release: unused
-  std::optional<double> head_yaw;  ///< joint targets, radians relative to the body heading
+  glm::dvec2 target{0.0};  ///< Goal: floor point to walk to, world m (routed on the floor
+                           ///< plan); Velocity: wished velocity, world m/s; Release: unused
+  /// Joint targets, radians relative to the body heading (yaw counter-clockwise seen from
+  /// above, head_pitch positive looking down), for as long as the command holds. When any is
+  /// given the others are 0; when none is, the joints do what they would (a visitor looks at
+  /// the exhibit its group stands at, a placed person's relax).
+  std::optional<double> head_yaw;
   std::optional<double> head_pitch;
   std::optional<double> torso_yaw;
 };
