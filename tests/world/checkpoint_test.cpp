@@ -164,6 +164,7 @@ TEST_SUITE("world") {
     const synmov::Scene scene = comings_and_goings();
     constexpr int kLast = 200, kSave = 80;
     synmov::World ref(scene, no_bake(1));
+    if (!ref.visitor_groups_simulated()) return;  // a build without crowd/: no visitors
     std::vector<std::string> frames;
     for (int f = 0; f <= kLast; ++f) {
       frames.push_back(frame_bytes(ref.people_at(f)));

@@ -248,7 +248,8 @@ TEST_SUITE("world") {
     const Scene scene = synmov::builtin_museum();
     const synmov::PlanLayout layout = synmov::plan_layout(scene);
     synmov::World world(scene, no_bake());
-    world.people_at(100);  // the family is in (4 s)
+    if (!world.visitor_groups_simulated()) return;  // a build without crowd/: no visitors
+    world.people_at(100);                           // the family is in (4 s)
     synmov::PersonCommand c;
     c.id = 1;
     c.target = {-2.5, 13.0};  // egypt: through entrance_modern and modern_egypt
@@ -336,6 +337,7 @@ TEST_SUITE("world") {
 
   TEST_CASE("bad person commands give errors naming the field") {
     synmov::World world(synmov::builtin_museum(), no_bake());
+    if (!world.visitor_groups_simulated()) return;  // a build without crowd/: no visitors
     world.people_at(10);
     using K = synmov::PersonCommand::Kind;
     const auto err = [&](std::uint16_t id, K kind, glm::dvec2 target, const char* field,
@@ -363,6 +365,7 @@ TEST_SUITE("world") {
   }
 
   TEST_CASE("two Worlds given the same commands at the same frames give the same people") {
+    if (!synmov::World(synmov::builtin_museum(), no_bake()).visitor_groups_simulated()) return;
     const auto run = [](std::vector<synmov::FrameContent>& out) {
       synmov::World w(synmov::builtin_museum(), no_bake());
       for (int f = 0; f <= 200; ++f) {
