@@ -118,7 +118,8 @@ struct CrowdSimulation::Impl {
   void enter_members(std::size_t g) {
     G& grp = groups[g];
     const VisitorGroup& vg = scene.groups[g];
-    if (grp.leader.left) return;  // the group is leaving: the rest never comes in
+    // All in, or the group is leaving (then the rest never comes in): nothing to do.
+    if (int(grp.members.size()) >= vg.size || grp.leader.left) return;
     const Entrance e = leaders->entrance(g);
     const double r = opt.params.radius;
     const double pref = std::min(opt.params.max_speed, vg.speed * opt.follower_speed_factor);
