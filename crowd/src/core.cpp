@@ -74,6 +74,8 @@ constexpr std::uint32_t kScanBlock = 128;
 // search (rounding of the bound against the computed keys), 1.
 constexpr double kKeyBoundMargin = 1e-9;
 constexpr double kCellsPerAgent = 4.0;
+// Kinematic people (not moved by the crowd): the largest radius accepted, m.
+constexpr double kMaxKinematicRadius = 100.0;
 constexpr double kMinCells = 4096.0;
 
 // The k smallest (key, tie, index) triples offered, in that order; k <= kMaxSelected.
@@ -279,6 +281,8 @@ struct CrowdCore::Impl {
   };
   std::vector<Scratch> scratch;
   std::vector<double> step_x0, step_y0;  // positions at the start of a multi-substep step
+  // Kinematic people's centres during the current substep (position + velocity t), m.
+  std::vector<glm::dvec2> kin_p;
 };
 
 CrowdCore::CrowdCore(std::shared_ptr<const ObstacleMap> obstacles,
@@ -377,6 +381,44 @@ void CrowdCore::set_agent_group(std::size_t agent, int group) {
 
 void CrowdCore::deactivate(std::size_t agent) {
   active_.at(agent) = 0;
+}
+
+void CrowdCore::set_kinematic_people(std::span<const KinematicPerson> people) {
+  for (std::size_t k = 0; k < people.size(); ++k) {
+    const KinematicPerson& q = people[k];
+    const std::string who = "crowd: set_kinematic_people: entry " + std::to_string(k) + " (id " +
+                            std::to_string(q.id) + ")";
+    if (!std::isfinite(q.position.x) || !std::isfinite(q.position.y) ||
+        !std::isfinite(q.velocity.x) || !std::isfinite(q.velocity.y))
+      throw Error(who + ": position or velocity is not finite");
+    if (!(q.radius > 0) || !(q.radius <= kMaxKinematicRadius))
+      throw Error(who + ": radius " + std::to_string(q.radius) + " m is not in (0, " +
+                  std::to_string(kMaxKinematicRadius) + "]");
+  }
+  kinematic_.assign(people.begin(), people.end());
+}
+
+namespace {
+
+// Whether the segment a-b passes closer than `radius` to c (2-D), neither end inside the disc.
+bool segment_hits_disc(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c, double radius) {
+  const double r2 = radius * radius;
+  const glm::dvec2 ca = a - c, cb = b - c;
+  if (geo::dot(ca, ca) <= r2 || geo::dot(cb, cb) <= r2) return false;
+  const glm::dvec2 ab = b - a;
+  const double l2 = geo::dot(ab, ab);
+  if (!(l2 > 0)) return false;
+  const double t = std::clamp(-geo::dot(ca, ab) / l2, 0.0, 1.0);
+  const glm::dvec2 q = ca + ab * t;
+  return geo::dot(q, q) < r2;
+}
+
+}  // namespace
+
+bool CrowdCore::sight_clear(glm::dvec2 from, glm::dvec2 to) const {
+  for (const KinematicPerson& k : kinematic_)
+    if (segment_hits_disc(from, to, k.position, k.radius)) return false;
+  return !rays_->occluded(glm::dvec3(from, params_.eye_height), glm::dvec3(to, params_.eye_height));
 }
 
 namespace {
@@ -578,6 +620,9 @@ struct StepKernel {
 
   bool visible(glm::dvec2 from, glm::dvec2 to, std::uint32_t& rays, Scratch& s) const {
     ++rays;
+    // Kinematic people block sight like walls (none in scenes without placed people).
+    for (std::size_t k = 0; k < impl.kin_p.size(); ++k)
+      if (segment_hits_disc(from, to, impl.kin_p[k], core.kinematic_[k].radius)) return false;
     if (P.profile_embree) {
       const auto t0 = std::chrono::steady_clock::now();
       const bool occ =
@@ -880,6 +925,52 @@ struct StepKernel {
         if (nl > 0) avoid += no * (alpha / nl);
       }
     }
+    // Kinematic people (placed people the crowd does not move): the same terms, but this agent
+    // alone gives way: the whole overlap is relaxed and the whole closing velocity removed.
+    for (std::size_t k = 0; k < impl.kin_p.size(); ++k) {
+      const KinematicPerson& kp = core.kinematic_[k];
+      const glm::dvec2 pj = impl.kin_p[k], vj = kp.velocity;
+      const glm::dvec2 d = p - pj;
+      const double d2 = geo::dot(d, d);
+      if (d2 > P.neighbour_range * P.neighbour_range) continue;
+      const double dist = std::sqrt(d2);
+      glm::dvec2 dh;
+      if (dist > 0) {
+        dh = d / dist;
+      } else {
+        const double ang =
+            double(mix64((std::uint64_t(a.id[i]) << 32) | kp.id) >> 11) * 0x1.0p-53 * 2 * kPi;
+        dh = glm::dvec2(det::cos(ang), det::sin(ang));
+      }
+      const double gap = dist - (r + kp.radius);
+      if (gap < (P.max_speed + geo::length(vj)) * dt && limits < kMaxSelected) {
+        w.limit_n[limits] = -dh;
+        w.limit_s[limits] = std::max(gap, 0.0) + std::max(0.0, -geo::dot(vj, dh)) * dt;
+        ++limits;
+      }
+      if (gap < kBlockGap && geo::dot(pj - p, to_target) > 0) {
+        blocked = true;
+        if (geo::dot(vj, d) > 0) oncoming = true;
+      }
+      if (gap < 0) {
+        F += dh * (k_contact * -gap);
+        relax += dh * -gap;
+        const double closing = -geo::dot(v - vj, dh);
+        if (closing > 0) impulse += dh * closing;
+      }
+      const glm::dvec2 u = v - vj;
+      const double t_o = dist > 0 ? impact_time(d, dist, u, gap) : impact_time(dh, 1.0, u, gap);
+      const double alpha = strength(t_o, P.collision_gain, P.collision_tau);
+      if (alpha > 0) {
+        glm::dvec2 c = d + u * t_o;
+        const double cl = geo::length(c);
+        glm::dvec2 no = cl > 0 ? c / cl : dh;
+        const double ul = geo::length(u);
+        if (ul > 0) no += glm::dvec2(u.y, -u.x) * (P.pass_right_bias / ul);
+        const double nl = geo::length(no);
+        if (nl > 0) avoid += no * (alpha / nl);
+      }
+    }
     // The people part of E_C is at most as strong as one obstacle at impact (the paper's
     // "nearest object"): many approaching people do not add up to a shove.
     const double al = geo::length(avoid);
@@ -1095,7 +1186,7 @@ void CrowdCore::step(double dt, int threads) {
   const int n = parts > kMaxSubsteps ? kMaxSubsteps : std::max(1, int(parts));
   last_ = StepStats{};
   if (n > 1) impl_->step_x0 = a_.x, impl_->step_y0 = a_.y;
-  for (int k = 0; k < n; ++k) substep(dt / n, threads, k == 0);
+  for (int k = 0; k < n; ++k) substep(dt / n, threads, k == 0, dt * k / n);
   for (std::size_t i = 0; i < a_.size(); ++i)
     if (active_[i]) {
       ++last_.agent_steps;
@@ -1110,9 +1201,12 @@ void CrowdCore::step(double dt, int threads) {
   total_.candidates += last_.candidates;
 }
 
-void CrowdCore::substep(double dt, int threads, bool first) {
+void CrowdCore::substep(double dt, int threads, bool first, double since_start) {
   const std::size_t N = a_.size();
   Impl& im = *impl_;
+  im.kin_p.resize(kinematic_.size());
+  for (std::size_t k = 0; k < kinematic_.size(); ++k)
+    im.kin_p[k] = kinematic_[k].position + kinematic_[k].velocity * since_start;
 
   // Phase 0: neighbour grid of the frozen state, sorted by (cell, agent).
   const double range = std::max(params_.neighbour_range, params_.flock_range);

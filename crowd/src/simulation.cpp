@@ -239,6 +239,10 @@ CrowdSimulation::~CrowdSimulation() = default;
 double CrowdSimulation::time() const {
   return impl_->time;
 }
+void CrowdSimulation::set_kinematic_people(std::span<const KinematicPerson> people) {
+  impl_->core->set_kinematic_people(people);
+}
+
 const CrowdCore& CrowdSimulation::core() const {
   return *impl_->core;
 }

@@ -3,7 +3,8 @@
 set(_crowd_tests
   time_to_impact_test.cpp
   obstacles_rays_test.cpp
-  dynamics_test.cpp)
+  dynamics_test.cpp
+  kinematic_test.cpp)
 if(TARGET synmov_fields)
   list(APPEND _crowd_tests simulation_test.cpp)
 endif()

@@ -3,9 +3,12 @@
 // cannot be walked are refused naming the file, the person and the field.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <string>
+#include <vector>
 
 #include <synmov/world.h>
 
@@ -417,5 +420,66 @@ TEST_SUITE("world") {
     CHECK(a.back().people.size() == a[120].people.size());
     for (std::size_t i = 0; i < a[120].people.size(); ++i)
       CHECK(a.back().people[i].position == a[120].people[i].position);
+  }
+}
+
+namespace {
+
+// A visitor may reach this far into a placed person's disc: the placed person walks (up to
+// 1.4 m/s, 5.6 cm a frame) into visitors who then give way over the next substep, m.
+constexpr double kPlacedOverlapTolerance = 0.08;
+
+}  // namespace
+
+TEST_SUITE("world") {
+  TEST_CASE(
+      "the crowd sees placed people: a visitor sent to one stops at its disc; same on 1 and 2 "
+      "threads") {
+    if (!synmov::World(synmov::builtin_museum(), no_bake()).visitor_groups_simulated()) return;
+    const auto run = [](int threads, double& min_gap) {
+      synmov::WorldOptions wo = no_bake();
+      wo.threads = threads;
+      synmov::World w(synmov::builtin_museum(), wo);
+      std::vector<synmov::FrameContent> out;
+      min_gap = std::numeric_limits<double>::infinity();
+      for (int f = 0; f <= 900; ++f) {
+        out.push_back(w.people_at(f));
+        for (const synmov::PersonState& v : out.back().people) {
+          if (v.role != synmov::PersonRole::Visitor) continue;
+          for (const synmov::PersonState& p : out.back().people)
+            if (p.role == synmov::PersonRole::Placed)
+              min_gap = std::min(min_gap, glm::length(v.position - p.position) -
+                                              (0.25 + synmov::kPlacedPersonRadius));
+        }
+        if (f == 100) {
+          // Visitor 1 (the family is in) sent to where a standing placed person stands: it
+          // walks up to them and must stop at their disc.
+          for (const synmov::PersonState& p : out.back().people)
+            if (p.role == synmov::PersonRole::Placed && glm::length(p.velocity) == 0.0) {
+              synmov::PersonCommand c;
+              c.id = 1;
+              c.target = p.position;
+              w.command_person(c);
+              break;
+            }
+        }
+      }
+      return out;
+    };
+    double gap1 = 0, gap2 = 0;
+    const std::vector<synmov::FrameContent> a = run(1, gap1), b = run(2, gap2);
+    MESSAGE("closest visitor to a placed person: " << gap1 << " m beyond the two radii");
+    CHECK(gap1 >= -kPlacedOverlapTolerance);
+    CHECK(gap1 < 0.2);  // visitor 1 did walk up to the person
+    CHECK(gap1 == gap2);
+    REQUIRE(a.size() == b.size());
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      REQUIRE(a[k].people.size() == b[k].people.size());
+      for (std::size_t i = 0; i < a[k].people.size(); ++i) {
+        CHECK(a[k].people[i].position == b[k].people[i].position);
+        CHECK(a[k].people[i].velocity == b[k].people[i].velocity);
+        CHECK(a[k].people[i].heading == b[k].people[i].heading);
+      }
+    }
   }
 }

@@ -121,6 +121,18 @@ FrameContent World::people_at(int frame) {
 #ifdef SYNMOV_WORLD_HAVE_CROWD
     if (people_->crowd) {
       drive_visitors(*people_);
+      // The crowd sees the placed people (issue 17) where they are at the start of this step,
+      // with their velocity; it does not move them. Derived from the placed people's state
+      // each step, so checkpoints hold nothing more.
+      std::vector<crowd::KinematicPerson> kinematic(people_->placed.size());
+      for (std::size_t i = 0; i < kinematic.size(); ++i) {
+        const CharacterInput in = placed_input(*people_, i, (people_->frame - 1) * dt);
+        kinematic[i].id = people_->ids[i];
+        kinematic[i].position = glm::dvec2(in.position);
+        kinematic[i].velocity = in.velocity;
+        kinematic[i].radius = kPlacedPersonRadius;
+      }
+      people_->crowd->set_kinematic_people(kinematic);
       people_->crowd->step(dt);
     }
 #endif

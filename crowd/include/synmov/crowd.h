@@ -176,6 +176,16 @@ struct GroupDrive {
   std::function<glm::dvec2(glm::dvec2)> interest_gradient;
 };
 
+/// A person the crowd sees but does not move (issue 17: the scene's placed people, on their
+/// routes or driven by a client). Visitors avoid them (collision term, contact limits, contact
+/// spring and relaxation acting on the visitor alone) and they block visibility rays.
+struct KinematicPerson {
+  std::uint32_t id = 0;      ///< person id (not a visitor's), breaks ties of coincident centres
+  glm::dvec2 position{0.0};  ///< where the person is at the start of the next step, world m
+  glm::dvec2 velocity{0.0};  ///< m/s, held over the step (substeps see position + velocity t)
+  double radius = 0.25;      ///< body disc radius, m, in (0, 100]
+};
+
 struct StepStats {
   std::uint64_t agent_steps = 0, rays = 0, contacts = 0;
   /// People examined by the neighbour search (distance computed), summed over agents and
@@ -202,6 +212,17 @@ class CrowdCore {
   /// Removes an agent from the dynamics (it left the museum); its slot stays.
   void deactivate(std::size_t agent);
   bool active(std::size_t agent) const { return active_[agent] != 0; }
+  /// The people the crowd sees without moving them, for the following steps (until set again;
+  /// the owner sets them before every step: they are not part of save_state). Throws Error
+  /// naming the entry when a position or velocity is not finite or a radius is out of range;
+  /// the set is then unchanged.
+  void set_kinematic_people(std::span<const KinematicPerson> people);
+  const std::vector<KinematicPerson>& kinematic_people() const { return kinematic_; }
+  /// Whether the visibility ray from `from` to `to` (eye_height above the floor, world m) is
+  /// clear: no wall or pedestal (the ray scene) and no kinematic person's disc across it at
+  /// their position at the start of the step (a person whose disc holds either end does not
+  /// hide it: that is the person looking or looked at). What every visibility ray of a step uses.
+  bool sight_clear(glm::dvec2 from, glm::dvec2 to) const;
 
   /// One step of dt seconds (finite, > 0) on `threads` workers (>= 1). Internally split into
   /// ceil(dt / h_max) equal substeps, h_max = 0.5 radius / max_speed (nobody moves more than a
@@ -254,9 +275,10 @@ class CrowdCore {
     GroupDrive drive;
   };
   std::vector<Group> groups_;
+  std::vector<KinematicPerson> kinematic_;
   StepStats last_, total_;
   double time_ = 0;
-  void substep(double dt, int threads, bool first);
+  void substep(double dt, int threads, bool first, double since_start);
   friend struct StepKernel;
 };
 
@@ -327,6 +349,9 @@ class CrowdSimulation {
   /// visitors are held and their own groups are part of save_state; the drives themselves are
   /// the caller's to set again after load_state (world/ does, before every step).
   void set_visitor_drive(std::uint32_t id, const std::optional<VisitorDrive>& drive);
+  /// The people the visitors see without moving them (CrowdCore::set_kinematic_people), for
+  /// the following steps; world/ sets its placed people before every step.
+  void set_kinematic_people(std::span<const KinematicPerson> people);
   /// The preferred speed of visitor `id`, m/s (what a routed goal is walked at).
   double visitor_speed(std::uint32_t id) const;
   /// Posed world meshes of every present person (instance_id = person id), for rendering.
