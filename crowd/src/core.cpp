@@ -618,11 +618,18 @@ struct StepKernel {
   const std::vector<double>& step_x0;  // positions at the start of the step
   const std::vector<double>& step_y0;
 
-  bool visible(glm::dvec2 from, glm::dvec2 to, std::uint32_t& rays, Scratch& s) const {
+  // Whether a kinematic person's disc is across the sight line (out of line: rare).
+  [[gnu::noinline]] bool kinematic_hides(glm::dvec2 from, glm::dvec2 to) const {
+    for (std::size_t k = 0; k < impl.kin_p.size(); ++k)
+      if (segment_hits_disc(from, to, impl.kin_p[k], core.kinematic_[k].radius)) return true;
+    return false;
+  }
+
+  [[gnu::always_inline]] bool visible(glm::dvec2 from, glm::dvec2 to, std::uint32_t& rays,
+                                      Scratch& s) const {
     ++rays;
     // Kinematic people block sight like walls (none in scenes without placed people).
-    for (std::size_t k = 0; k < impl.kin_p.size(); ++k)
-      if (segment_hits_disc(from, to, impl.kin_p[k], core.kinematic_[k].radius)) return false;
+    if (!impl.kin_p.empty() && kinematic_hides(from, to)) return false;
     if (P.profile_embree) {
       const auto t0 = std::chrono::steady_clock::now();
       const bool occ =
@@ -925,8 +932,28 @@ struct StepKernel {
         if (nl > 0) avoid += no * (alpha / nl);
       }
     }
-    // Kinematic people (placed people the crowd does not move): the same terms, but this agent
-    // alone gives way: the whole overlap is relaxed and the whole closing velocity removed.
+    // Kinematic people (placed people the crowd does not move), out of line: scenes without
+    // them pay one size test.
+    if (!impl.kin_p.empty())
+      kinematic_forces(i, w, p, v, to_target, F, relax, impulse, avoid, blocked, oncoming, limits);
+    // The people part of E_C is at most as strong as one obstacle at impact (the paper's
+    // "nearest object"): many approaching people do not add up to a shove.
+    const double al = geo::length(avoid);
+    const double cap = kAvoidCapFactor * P.collision_gain;
+    F += al > cap ? avoid * (cap / al) : avoid;
+    w.F = F, w.relax = relax, w.impulse = impulse;
+    w.blocked = blocked, w.oncoming = oncoming;
+    w.limits = limits;
+  }
+
+  // people_forces' part for the kinematic people: the same terms as for another visitor, but
+  // this agent alone gives way: the whole overlap is relaxed and the whole closing velocity
+  // removed. Adds to the accumulators people_forces passes.
+  [[gnu::noinline]] void kinematic_forces(std::size_t i, AgentWork& w, glm::dvec2 p, glm::dvec2 v,
+                                          glm::dvec2 to_target, glm::dvec2& F, glm::dvec2& relax,
+                                          glm::dvec2& impulse, glm::dvec2& avoid, bool& blocked,
+                                          bool& oncoming, int& limits) const {
+    const double r = P.radius;
     for (std::size_t k = 0; k < impl.kin_p.size(); ++k) {
       const KinematicPerson& kp = core.kinematic_[k];
       const glm::dvec2 pj = impl.kin_p[k], vj = kp.velocity;
@@ -971,14 +998,6 @@ struct StepKernel {
         if (nl > 0) avoid += no * (alpha / nl);
       }
     }
-    // The people part of E_C is at most as strong as one obstacle at impact (the paper's
-    // "nearest object"): many approaching people do not add up to a shove.
-    const double al = geo::length(avoid);
-    const double cap = kAvoidCapFactor * P.collision_gain;
-    F += al > cap ? avoid * (cap / al) : avoid;
-    w.F = F, w.relax = relax, w.impulse = impulse;
-    w.blocked = blocked, w.oncoming = oncoming;
-    w.limits = limits;
   }
 
   // Phase wall_forces (E_C, walls and pedestals): a fan of rays at ray_height, cast only when
