@@ -4,7 +4,9 @@ project(synmov VERSION 0.1.0 LANGUAGES C CXX)
 # Layout: one module = one folder = one target with a narrow public header
 # <module>/include/synmov/<module>.h. Dependencies point one way:
 #   lib <- rays <- light; lib <- raster, gl_backend, fields, characters, score; rays <- crowd;
-#   crowd, light <- world <- apps, python
+#   crowd, light <- world <- serve <- apps; world <- python
+# (serve/ needs gRPC and protobuf: without them it is skipped with a STATUS message, and the
+# program has no `serve` or `replay` command)
 # (rays, light and crowd need Embree; world is built without crowd, placed people only, when
 # SYNMOV_WITH_EMBREE is OFF)
 set(CMAKE_CXX_STANDARD 20)
@@ -22,6 +24,7 @@ option(SYNMOV_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(SYNMOV_BUILD_FUZZ "Build libFuzzer harnesses in fuzz/ (needs clang)" OFF)
 # python/ is built when pybind11 (pybind11-dev) and Python 3's development files (python3-dev)
 # are found, else skipped with a STATUS message; never under SYNMOV_SANITIZE (python/CMakeLists.txt).
+option(SYNMOV_WITH_SERVE "Build the server (serve/: synmov serve, synmov replay; docs/serve.md) when gRPC is found" ON)
 option(SYNMOV_WITH_PYTHON "Build the Python module synmov (python/; docs/python.md)" ON)
 # Checked builds (cmake/SynmovSanitizers.cmake; README "Building by hand"). SYNMOV_SANITIZE is
 # the -fsanitize= list for every target, e.g. "address,undefined"; empty = none, except that a
@@ -37,7 +40,10 @@ find_package(glm REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 
 # Modules in dependency order. A module folder that does not exist yet is skipped.
-foreach(module lib score rays raster gl_backend fields characters crowd light world python)
+foreach(module lib score rays raster gl_backend fields characters crowd light world serve python)
+  if(module STREQUAL "serve" AND NOT SYNMOV_WITH_SERVE)
+    continue()
+  endif()
   if(module STREQUAL "python" AND NOT SYNMOV_WITH_PYTHON)
     continue()
   endif()

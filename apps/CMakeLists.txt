@@ -43,6 +43,11 @@ if(TARGET synmov_crowd AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/synmov/simulate_co
   target_link_libraries(synmov_cli PUBLIC synmov::crowd)
   target_compile_definitions(synmov_cli PUBLIC SYNMOV_HAVE_CROWD)
 endif()
+if(TARGET synmov_serve AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/synmov/serve_command.cpp)
+  target_sources(synmov_cli PRIVATE synmov/serve_command.cpp)
+  target_link_libraries(synmov_cli PUBLIC synmov::serve)
+  target_compile_definitions(synmov_cli PUBLIC SYNMOV_HAVE_SERVE)
+endif()
 
 # The program is installed with the library (cmake/SynmovInstall.cmake, docs/install.md).
 install(TARGETS synmov RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)

@@ -39,6 +39,10 @@ const Subcommand kSubcommands[] = {
 #ifdef SYNMOV_HAVE_CROWD
     {"simulate", synmov::apps::parse_simulate_options},
 #endif
+#ifdef SYNMOV_HAVE_SERVE
+    {"serve", synmov::apps::parse_serve_options},
+    {"replay", synmov::apps::parse_replay_options},
+#endif
 };
 
 }  // namespace

@@ -9,7 +9,9 @@ pkgs=(build-essential cmake pkg-config ninja-build clang libclang-rt-14-dev clan
       libosmesa6-dev libembree-dev libssl-dev
       qemu-user openimageio-tools  # tests/repro/qemu_repro.sh: qemu-x86_64, iinfo
       fonts-dejavu-core  # DejaVuSans.ttf: the text of synmov score's plots (score/src/plot.cpp)
-      slurm-wlm munge)  # tests/slurm/: a real slurmctld + slurmd run a sharded dataset
+      slurm-wlm munge  # tests/slurm/: a real slurmctld + slurmd run a sharded dataset
+      libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc  # serve/: gRPC server
+      python3-grpcio python3-protobuf)  # serve/python: the Python client, tests/python serve tests  # tests/slurm/: a real slurmctld + slurmd run a sharded dataset
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,5 +1,5 @@
 # One folder of doctest suites per module; a module's suite is added when the module is built.
-foreach(module lib score raster gl_backend shadows fields characters crowd light world apps python)
+foreach(module lib score raster gl_backend shadows fields characters crowd light world serve apps python)
   if(TARGET synmov_${module} OR module STREQUAL "apps" OR
      (module STREQUAL "shadows" AND TARGET synmov_raster) OR
      (module STREQUAL "python" AND TARGET synmov))

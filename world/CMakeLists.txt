@@ -3,7 +3,7 @@
 # the golden checks and library users share. Visitor groups come from crowd/, which needs
 # Embree: without it (SYNMOV_WITH_EMBREE=OFF) world is built with placed people only.
 synmov_module(world
-  SOURCES src/world.cpp src/lens.cpp src/checkpoint.cpp
+  SOURCES src/world.cpp src/lens.cpp src/checkpoint.cpp src/ptz.cpp
   DEPS synmov::lib synmov::characters)
 
 if(TARGET synmov_crowd)

@@ -24,6 +24,11 @@ int run_strip_command(int argc, char** argv);
 #ifdef SYNMOV_HAVE_CROWD
 int run_simulate_command(int argc, char** argv);
 #endif
+#ifdef SYNMOV_HAVE_SERVE
+/// `synmov serve`, `synmov replay` (serve/, docs/serve.md).
+int run_serve_command(int argc, char** argv);
+int run_replay_command(int argc, char** argv);
+#endif
 
 // The option parsers alone (fuzz/options_fuzz.cpp): each parses argv exactly as its command
 // does and does nothing else. A bad command line throws UsageError (cli_args.h; HelpRequested
@@ -50,6 +55,10 @@ void parse_strip_options(int argc, char** argv);
 #endif
 #ifdef SYNMOV_HAVE_CROWD
 void parse_simulate_options(int argc, char** argv);
+#endif
+#ifdef SYNMOV_HAVE_SERVE
+void parse_serve_options(int argc, char** argv);
+void parse_replay_options(int argc, char** argv);
 #endif
 
 }  // namespace synmov::apps

@@ -31,6 +31,12 @@ constexpr Command kCommands[] = {
     {"strip", "write a strip of frames of one person through every animation class",
      synmov::apps::run_strip_command},
 #endif
+#ifdef SYNMOV_HAVE_SERVE
+    {"serve", "run a scene as a server: camera, PTZ and character clients over gRPC",
+     synmov::apps::run_serve_command},
+    {"replay", "make a served session's frames again from its log",
+     synmov::apps::run_replay_command},
+#endif
 #ifdef SYNMOV_HAVE_CROWD
     {"simulate", "simulate visitor groups and write trajectories",
      synmov::apps::run_simulate_command},

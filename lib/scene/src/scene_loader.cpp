@@ -362,10 +362,63 @@ void parse_light(const Reader& rd, const json& j, const std::string& path, Point
   }
 }
 
+// A camera's "ptz" section (docs/scene-format.md): angles in degrees in the file, radians in
+// PtzSpec. The home pose (0, 0, zoom 1) must be inside the limits.
+PtzSpec parse_ptz(const Reader& rd, const json& j, const std::string& path) {
+  rd.expect_object(
+      j, path,
+      {"pan_deg", "tilt_deg", "zoom", "pan_speed_deg", "tilt_speed_deg", "zoom_speed", "script"});
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  PtzSpec s;
+  const auto range = [&](const char* key, double lo, double hi, double home) {
+    const std::string kp = child(path, key);
+    const glm::dvec2 v = rd.vec<2>(rd.required(j, path, key), kp, lo, hi);
+    if (!(v[0] <= v[1]))
+      rd.fail(kp, "min must be <= max (got [" + fmt(v[0]) + ", " + fmt(v[1]) + "])");
+    if (!(v[0] <= home && home <= v[1]))
+      rd.fail(kp, "the range must hold the home pose " + fmt(home) + " (the camera's own R, t, K)");
+    return std::array<double, 2>{v[0], v[1]};
+  };
+  // The file's ranges, degrees for the angles: key-frames are checked against them as written.
+  const std::array<double, 2> pan_deg = range("pan_deg", -360.0, 360.0, 0.0);
+  const std::array<double, 2> tilt_deg = range("tilt_deg", -89.0, 89.0, 0.0);
+  s.pan = {pan_deg[0] * kDeg, pan_deg[1] * kDeg};
+  s.tilt = {tilt_deg[0] * kDeg, tilt_deg[1] * kDeg};
+  s.zoom = range("zoom", 0.05, 100.0, 1.0);
+  s.pan_speed = kDeg * rd.number_or(j, path, "pan_speed_deg", 0.0, 0.0, 3600.0);
+  s.tilt_speed = kDeg * rd.number_or(j, path, "tilt_speed_deg", 0.0, 0.0, 3600.0);
+  s.zoom_speed = rd.number_or(j, path, "zoom_speed", 0.0, 0.0, 100.0);
+  if (const json* sc = rd.optional(j, "script")) {
+    const std::string sp = child(path, "script");
+    rd.array(*sc, sp, 100000);
+    for (std::size_t i = 0; i < sc->size(); ++i) {
+      const std::string kp = child(sp, i);
+      const json& k = (*sc)[i];
+      rd.expect_object(k, kp, {"frame", "pan_deg", "tilt_deg", "zoom"});
+      PtzKey key;
+      key.frame = int(rd.integer(rd.required(k, kp, "frame"), child(kp, "frame"), 0, 100000000));
+      if (!s.script.empty() && !(key.frame > s.script.back().frame))
+        rd.fail(child(kp, "frame"), "key-frames must be in strictly increasing frame order (got " +
+                                        std::to_string(key.frame) + " after " +
+                                        std::to_string(s.script.back().frame) + ")");
+      if (const json* v = rd.optional(k, "pan_deg"))
+        key.pan = kDeg * rd.number(*v, child(kp, "pan_deg"), pan_deg[0], pan_deg[1]);
+      if (const json* v = rd.optional(k, "tilt_deg"))
+        key.tilt = kDeg * rd.number(*v, child(kp, "tilt_deg"), tilt_deg[0], tilt_deg[1]);
+      if (const json* v = rd.optional(k, "zoom"))
+        key.zoom = rd.number(*v, child(kp, "zoom"), s.zoom[0], s.zoom[1]);
+      if (!key.pan && !key.tilt && !key.zoom)
+        rd.fail(kp, "a key-frame needs at least one of pan_deg, tilt_deg, zoom");
+      s.script.push_back(key);
+    }
+  }
+  return s;
+}
+
 void parse_camera(const Reader& rd, const json& j, const std::string& path, Camera& cam) {
   rd.expect_object(j, path,
                    {"id", "width", "height", "near", "distortion", "K", "R", "t", "position",
-                    "look_at", "hfov_deg"});
+                    "look_at", "hfov_deg", "ptz"});
   cam.id = rd.id(rd.required(j, path, "id"), child(path, "id"));
   if (const json* w = rd.optional(j, "width"))
     cam.width = int(rd.integer(*w, child(path, "width"), 1, ::synmov::kMaxImageSide));
@@ -436,6 +489,7 @@ void parse_camera(const Reader& rd, const json& j, const std::string& path, Came
     cam.cx = 0.5 * (cam.width - 1);
     cam.cy = 0.5 * (cam.height - 1);
   }
+  if (const json* p = rd.optional(j, "ptz")) cam.ptz = parse_ptz(rd, *p, child(path, "ptz"));
 }
 
 void parse_group(const Reader& rd, const json& j, const std::string& path, VisitorGroup& g) {

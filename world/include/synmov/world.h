@@ -86,6 +86,22 @@ struct CheckpointFile {
 std::optional<CheckpointFile> latest_checkpoint_at_or_before(const std::filesystem::path& dir,
                                                              int frame);
 
+/// A PTZ camera's pose at one frame (Camera::ptz, synmov/scene/camera.h): radians, zoom factor.
+struct PtzState {
+  double pan = 0.0, tilt = 0.0, zoom = 1.0;
+};
+
+/// An order for a PTZ camera (issue 17: set by a client; the scene's key-frames are orders
+/// too). From frame `frame` on, the camera turns toward the given targets at its maximum speeds;
+/// an axis not given keeps its current target.
+struct CameraCommand {
+  std::string camera;          ///< camera id; the camera must have a "ptz" section
+  int frame = 0;               ///< >= 0, the frame the order takes effect
+  std::optional<double> pan;   ///< radians, within PtzSpec::pan
+  std::optional<double> tilt;  ///< radians, within PtzSpec::tilt
+  std::optional<double> zoom;  ///< factor, within PtzSpec::zoom
+};
+
 struct WorldOptions {
   bool people = true;  ///< pose people; false: every frame is the static world only
   int threads = 1;     ///< crowd and bake workers, >= 1; results do not depend on it
@@ -150,6 +166,26 @@ class World {
   FrameBuffers render(Renderer& renderer, int frame, const Camera& camera,
                       const RenderOptions& options);
 
+  // PTZ cameras (issue 17; world/src/ptz.cpp, docs/serve.md). A PTZ camera's pose is a pure
+  // function of its scene key-frames and the orders given with command_camera: at frame f every
+  // axis moves from its frame f-1 value (home at frame -1) toward its target by at most
+  // speed / fps (exactly onto it when closer), the targets being those of the key-frames and
+  // orders of frames <= f, in order (scene key-frames first, then orders in call order). Not in
+  // checkpoints: a restored World has no orders (the serve log is their record).
+
+  /// Adds an order. Throws Error naming the field when the camera is unknown or has no PTZ
+  /// head, a number is not finite or outside the camera's limits, the frame is negative, or no
+  /// axis is given. An order for a frame already asked of camera_at is allowed: poses are
+  /// recomputed from the orders.
+  void command_camera(const CameraCommand& command);
+  /// The pose of PTZ camera `id` at frame `frame` (>= 0). Cost: one step per frame since the
+  /// last call (from frame 0 for an earlier frame or after an order at or before it).
+  PtzState ptz_at(std::string_view id, int frame);
+  /// Scene camera `id` as it is at frame `frame`: the scene's camera for a fixed one; for a PTZ
+  /// camera its home pose turned and zoomed by ptz_at (same size, centre, near, distortion).
+  /// Throws Error for an unknown id.
+  Camera camera_at(std::string_view id, int frame);
+
   // Exact checkpoints (docs/checkpoints.md). A checkpoint holds the people's state at the last
   // frame people_at produced: a World of the same scene that restores it and is then asked for
   // a later frame produces it byte for byte as the World that saved it does, whatever either's
@@ -199,6 +235,10 @@ class World {
   std::unique_ptr<Light> light_;              ///< lights people (null without a bake)
   std::unique_ptr<People> people_;
   std::unique_ptr<Lens> lens_;  ///< remap tables of distorted cameras (lens.h; has its mutex)
+  struct Ptz;
+  /// PTZ orders and the last poses computed (ptz.cpp); made at the first PTZ call. A shared_ptr
+  /// so that world.cpp, which never sees Ptz, can destroy it.
+  std::shared_ptr<Ptz> ptz_;
 };
 
 }  // namespace synmov

@@ -19,7 +19,9 @@
 
 #include <array>
 #include <glm/glm.hpp>
+#include <optional>
 #include <string>
+#include <vector>
 
 namespace synmov {
 
@@ -38,6 +40,30 @@ inline constexpr double kUndistortTolerancePx = 1e-6;
 /// needs wider rays is an impossible camera (a pinhole image cannot hold them anyway).
 inline constexpr double kMaxLensRadius = 10.0;
 
+/// One scripted key-frame of a PTZ camera: from frame `frame` on, the camera turns toward these
+/// targets at its maximum speeds (an axis not given keeps its target).
+struct PtzKey {
+  int frame = 0;               ///< >= 0; keys are strictly increasing in frame
+  std::optional<double> pan;   ///< radians, within PtzSpec::pan
+  std::optional<double> tilt;  ///< radians, within PtzSpec::tilt
+  std::optional<double> zoom;  ///< focal-length factor, within PtzSpec::zoom
+};
+
+/// A pan-tilt-zoom head on a camera (scene file: a camera's "ptz" section, docs/scene-format.md;
+/// motion: World::camera_at, world.h). The camera's own R, t, K are its home pose: pan 0, tilt 0,
+/// zoom 1, which must lie inside the limits. Pan turns about world +z through the camera centre
+/// (positive: counter-clockwise seen from above), tilt about the panned camera's x axis
+/// (positive: up), zoom multiplies fx and fy (principal point fixed).
+struct PtzSpec {
+  std::array<double, 2> pan{0.0, 0.0};   ///< [min, max] radians, min <= 0 <= max
+  std::array<double, 2> tilt{0.0, 0.0};  ///< [min, max] radians, within (-pi/2, pi/2)
+  std::array<double, 2> zoom{1.0, 1.0};  ///< [min, max] factor, 0 < min <= 1 <= max
+  double pan_speed = 0.0;                ///< radians per second, >= 0
+  double tilt_speed = 0.0;               ///< radians per second, >= 0
+  double zoom_speed = 0.0;               ///< zoom factor units per second, >= 0
+  std::vector<PtzKey> script;            ///< scripted key-frames (may be empty)
+};
+
 /// A camera in the OpenCV pinhole convention (see the top of this file) with OpenCV's lens
 /// model (k1 k2 p1 p2 k3, docs/lens.md): `synmov render` applies it to the pixels, so a world
 /// point lands where cv2.projectPoints with K, R, t and `distortion` puts it.
@@ -50,6 +76,8 @@ struct Camera {
   glm::dvec3 t{0.0};                   ///< world-to-camera translation, metres
   double near = 0.05;                  ///< near plane distance along the optical axis, metres, > 0
   std::array<double, 5> distortion{};  ///< OpenCV k1 k2 p1 p2 k3 (docs/lens.md); all 0: pinhole
+  /// A PTZ head (issue 17), none for a fixed camera. R, t, K above are its home pose.
+  std::optional<PtzSpec> ptz;
 
   /// Camera centre in world coordinates, metres.
   glm::dvec3 centre() const;
