@@ -11,7 +11,7 @@ pkgs=(build-essential cmake pkg-config ninja-build clang libclang-rt-14-dev clan
       fonts-dejavu-core  # DejaVuSans.ttf: the text of synmov score's plots (score/src/plot.cpp)
       slurm-wlm munge  # tests/slurm/: a real slurmctld + slurmd run a sharded dataset
       libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc  # serve/: gRPC server
-      python3-grpcio python3-protobuf)  # serve/python: the Python client, tests/python serve tests  # tests/slurm/: a real slurmctld + slurmd run a sharded dataset
+      python3-grpcio python3-protobuf)  # serve/python: the Python client, tests/python serve tests
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

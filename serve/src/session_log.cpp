@@ -27,6 +27,7 @@ json optional_number(const std::optional<double>& v) {
 
 void SessionLogWriter::open(const std::filesystem::path& path, const SessionIdentity& id,
                             int first_frame, int end_frame) {
+  if (path.empty()) return;  // no log
   path_ = path;
   file_ = std::fopen(path.c_str(), "wb");
   if (!file_) throw Error("--log " + path.string() + ": cannot create: " + std::strerror(errno));
