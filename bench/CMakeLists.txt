@@ -15,3 +15,7 @@ if(TARGET synmov_world AND TARGET synmov_raster AND EXISTS ${CMAKE_CURRENT_SOURC
   add_subdirectory(truth)
   add_subdirectory(io)
 endif()
+# serve/: the server under load with lockstep clients (bench/serve).
+if(TARGET synmov_serve AND TARGET synmov_raster AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/serve/CMakeLists.txt)
+  add_subdirectory(serve)
+endif()
