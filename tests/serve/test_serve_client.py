@@ -146,3 +146,84 @@ def test_non_loopback_addresses_need_allow_remote():
                        capture_output=True, text=True, timeout=30)
     assert p.returncode == 2
     assert "--allow-remote" in p.stderr
+
+
+def test_a_ptz_camera_follows_a_person_and_the_session_replays_bit_for_bit():
+    """A PTZ client keeps the person it sees most of centred in cam_entrance (visual servoing on
+    the ids channel, each order for the next frame given before the acknowledgement), beside a
+    fixed copy of the camera; the replay of the log reproduces every frame of both."""
+    import json
+    work = tmp_dir("ptz_follow")
+    scene = json.loads((pathlib.Path(os.environ["SYNMOV_SOURCE_DIR"]) / "scenes" /
+                        "museum.json").read_text())
+    cam = next(c for c in scene["cameras"] if c["id"] == "cam_entrance")
+    fixed = dict(cam, id="cam_fixed")
+    cam["ptz"] = {"pan_deg": [-120, 120], "tilt_deg": [-40, 40], "zoom": [1, 3],
+                  "pan_speed_deg": 90, "tilt_speed_deg": 45, "zoom_speed": 1}
+    scene["cameras"].append(fixed)
+    scene_file = work / "museum_ptz.json"
+    scene_file.write_text(json.dumps(scene))
+    log = work / "session.log"
+    frames = 40
+    ptz, still = [], []
+    with Server(scene_file, "--frames", f"0:{frames}", "--wait-clients", "2", "--log", log) as s:
+        def watch_fixed():
+            c = Client(s.address)
+            still.extend(c.frames("cam_fixed", ["ids"]))
+        t = threading.Thread(target=watch_fixed)
+        t.start()
+        c = Client(s.address, token=TOKEN)
+        sub, stream = c.subscribe("cam_entrance", ["ids", "rgb", "calibration"])
+        target = None
+        for m in stream:
+            f = m.frame
+            ids = image_array(f.ids)
+            if target is None:
+                vals, counts = np.unique(ids[ids > 0], return_counts=True)
+                target = int(vals[np.argmax(counts)])
+            ys, xs = np.nonzero(ids == target)
+            k = f.calibration
+            ptz.append((f.frame, xs.mean() - k.cx if len(xs) else None, k.pan, m.SerializeToString()))
+            if len(xs) and f.frame + 1 < frames:
+                pan = np.clip(k.pan - np.arctan((xs.mean() - k.cx) / k.fx), -2.0, 2.0)
+                tilt = np.clip(k.tilt - np.arctan((ys.mean() - k.cy) / k.fy), -0.6, 0.6)
+                r = c.command_camera("cam_entrance", pan=float(pan), tilt=float(tilt),
+                                     at_frame=f.frame + 1)
+                assert r.frame == f.frame + 1
+            c.ack(sub.subscription, f.frame)
+        t.join(timeout=120)
+        assert s.p.wait(timeout=60) == 0
+    assert len(ptz) == frames and len(still) == frames
+    assert any(abs(p[2]) > 0.05 for p in ptz), "the camera never turned"
+    # Centred from the second half on, and better than the fixed camera, which it started as.
+    late = [abs(p[1]) for p in ptz[frames // 2:] if p[1] is not None]
+    assert len(late) == frames - frames // 2, "the followed person left the view"
+    fixed_late = []
+    for f in still[frames // 2:]:
+        xs = np.nonzero(f.ids == target)[1]
+        if len(xs):
+            fixed_late.append(abs(xs.mean() - (SIZE[0] - 1) / 2))
+    print("ptz offset", np.mean(late), "fixed offset", np.mean(fixed_late) if fixed_late else None)
+    assert np.mean(late) < 8.0  # pixels, of 160
+    assert not fixed_late or np.mean(late) < 0.5 * np.mean(fixed_late)
+
+    replay = work / "replay"
+    synmov("replay", log, "--out", replay, "--quiet")
+    for frame, _, _, raw in ptz:
+        m = pb.ViewMessage.FromString(raw).frame
+        name = f"{frame:06d}"
+        rgb = cv2.cvtColor(cv2.imread(str(replay / "cam_entrance" / "rgb" / f"{name}.png")),
+                           cv2.COLOR_BGR2RGB)
+        assert rgb.tobytes() == m.rgb.data, name
+        ids = cv2.imread(str(replay / "cam_entrance" / "instance" / f"{name}.png"),
+                         cv2.IMREAD_UNCHANGED)
+        assert ids.tobytes() == m.ids.data, name
+        calib = json.loads((replay / "cam_entrance" / "calibration" / f"{name}.json").read_text())
+        k = m.calibration
+        assert calib["K"] == [[k.fx, 0.0, k.cx], [0.0, k.fy, k.cy], [0.0, 0.0, 1.0]], name
+        assert np.array(calib["R"]).ravel().tolist() == list(k.r), name
+        assert calib["t"] == list(k.t), name
+    for f in still:
+        ids = cv2.imread(str(replay / "cam_fixed" / "instance" / f"{f.frame:06d}.png"),
+                         cv2.IMREAD_UNCHANGED)
+        assert np.array_equal(ids, f.ids)
