@@ -74,6 +74,14 @@ std::string fmt(double v) {
 
 }  // namespace
 
+// Character commands reach the world through World::command_person (issue 17's world half,
+// not in this build yet): until it is, CommandPerson answers UNIMPLEMENTED and nothing is
+// queued, so apply_person is never reached.
+constexpr bool kWorldDrivesPeople = false;
+void apply_person(World&, const LoggedPerson&) {
+  throw Error("this build's world has no driven people (World::command_person)");
+}
+
 class SubscribeStream;
 
 // One subscriber. The fields under "server" are guarded by Server::Impl::m, the others by mu.
@@ -477,12 +485,57 @@ grpc::Status Server::Impl::command_camera(const grpc::CallbackServerContext* ctx
 }
 
 grpc::Status Server::Impl::command_person(const grpc::CallbackServerContext* ctx,
-                                          const pb::PersonCommand& c, pb::CommandReply*) {
-  if (grpc::Status s = check_token(ctx); !s.ok()) return s;
-  (void)c;
-  return grpc::Status(grpc::StatusCode::UNIMPLEMENTED,
-                      "CommandPerson: this build's world has no driven people yet "
-                      "(World::command_person, issue 17); camera control works");
+                                          const pb::PersonCommand& c, pb::CommandReply* reply) {
+  if (grpc::Status st = check_token(ctx); !st.ok()) return st;
+  if (!kWorldDrivesPeople)
+    return grpc::Status(grpc::StatusCode::UNIMPLEMENTED,
+                        "CommandPerson: this build's world has no driven people yet "
+                        "(World::command_person, issue 17); camera control works");
+  if (c.id() < 1 || c.id() > 65535)
+    return grpc::Status(
+        grpc::StatusCode::INVALID_ARGUMENT,
+        "PersonCommand.id: " + std::to_string(c.id()) + " is not a person id (1 .. 65535)");
+  if (c.kind() != pb::PersonCommand::GOAL && c.kind() != pb::PersonCommand::VELOCITY &&
+      c.kind() != pb::PersonCommand::RELEASE)
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                        "PersonCommand.kind: unknown kind " + std::to_string(c.kind()));
+  const struct {
+    const char* name;
+    bool has;
+    double v;
+  } numbers[] = {{"x", true, c.x()},
+                 {"y", true, c.y()},
+                 {"head_yaw", c.has_head_yaw(), c.head_yaw()},
+                 {"head_pitch", c.has_head_pitch(), c.head_pitch()},
+                 {"torso_yaw", c.has_torso_yaw(), c.torso_yaw()}};
+  for (const auto& n : numbers)
+    if (n.has && !std::isfinite(n.v))
+      return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                          std::string("PersonCommand.") + n.name + " is not a finite number");
+  // Whether the id exists, the goal is reachable or the speed sane is the world's to say when
+  // the command is applied (World::command_person throws naming the field): the log records the
+  // refusal and a replay refuses it the same way.
+  LoggedPerson lp;
+  lp.id = std::uint16_t(c.id());
+  lp.kind = int(c.kind());
+  lp.x = c.x();
+  lp.y = c.y();
+  if (c.has_head_yaw()) lp.head_yaw = c.head_yaw();
+  if (c.has_head_pitch()) lp.head_pitch = c.head_pitch();
+  if (c.has_torso_yaw()) lp.torso_yaw = c.torso_yaw();
+  std::lock_guard lk(m);
+  int frame = 0;
+  if (grpc::Status st = assign_frame(
+          c.has_at_frame() ? std::optional<std::int64_t>(c.at_frame()) : std::nullopt, frame);
+      !st.ok())
+    return st;
+  lp.frame = frame;
+  lp.sequence = next_sequence++;
+  pending[frame].emplace_back(lp);
+  ++pending_count;
+  reply->set_frame(frame);
+  reply->set_sequence(lp.sequence);
+  return grpc::Status::OK;
 }
 
 bool Server::Impl::ready(int f, Clock::time_point last_frame_at) const {
@@ -531,7 +584,11 @@ void Server::Impl::produce(int f, std::vector<Pending> commands,
     } else {
       auto& pc = std::get<LoggedPerson>(p);
       log.person(pc);
-      log.refused(pc.sequence, f, "this build's world has no driven people");
+      try {
+        apply_person(world, pc);
+      } catch (const Error& e) {
+        log.refused(pc.sequence, f, e.what());
+      }
     }
   }
   const FrameContent content = world.people_at(f);
