@@ -347,9 +347,14 @@ grpc::ServerWriteReactor<grpc::ByteBuffer>* Server::Impl::subscribe(
     s->set_width(served[camera].width);
     s->set_height(served[camera].height);
     s->set_next_frame(produced + 1);
+    // Subscribed is written first: it occupies the stream before the stepping thread can see
+    // the subscriber, so a frame made meanwhile waits in `newest` behind it.
+    std::lock_guard sl(sub->mu);
+    sub->current = shared_buffer(std::make_shared<const std::string>(hello.SerializeAsString()));
+    sub->in_flight = true;
     cv.notify_all();
   }
-  deliver(*sub, shared_buffer(std::make_shared<const std::string>(hello.SerializeAsString())));
+  stream->start_write(&sub->current);
   return stream;
 }
 
