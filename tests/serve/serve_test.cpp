@@ -185,7 +185,7 @@ TEST_SUITE("serve") {
     CHECK_NOTHROW(sv::Server(world, *r, o, {}));
   }
 
-  TEST_CASE("channel names and bits round-trip; an unknown name is an error naming it") {
+  TEST_CASE("channel names and bits round-trip and an unknown name is an error naming it") {
     CHECK(sv::channel_bits(sv::channel_names(31)) == 31u);
     CHECK(sv::channel_names(sv::kServeDepth | sv::kServeCalibration) ==
           std::vector<std::string>{"depth", "calibration"});
@@ -456,7 +456,7 @@ TEST_SUITE("serve") {
     CHECK(got[0][2].labels().data().size() == std::size_t(kW * kH));
   }
 
-  TEST_CASE("a session log is read back; a torn last line is ignored, a bad one named") {
+  TEST_CASE("a session log is read back, a torn last line is ignored and a bad one named") {
     const auto path = temp_path("bad.log");
     const std::string header =
         R"({"synmov_serve_log":1,"scene":"","scene_sha256":"x","seed":3,"first_frame":0,)"
