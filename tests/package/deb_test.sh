@@ -49,6 +49,9 @@ fi
 if grep -qxF "./$libdir/libsynmov_gl_backend.a" <<<"$files"; then
   want+=(libosmesa6 libosmesa6-dev)
 fi
+if grep -qxF "./$libdir/libsynmov_serve.a" <<<"$files"; then
+  want+=(libgrpc++-dev libprotobuf-dev)
+fi
 # a Depends entry is "name", "name (>= v)" or alternatives "a | b": the names, one a line
 names=$(tr ',|' '\n' <<<"$depends" | awk '{print $1}')
 for p in "${want[@]}"; do
