@@ -136,6 +136,12 @@ def test_bad_requests_get_their_status_and_the_server_goes_on():
         with pytest.raises(grpc.RpcError) as e:
             c.command_camera("cam_entrance", pan=0.1)
         assert e.value.code() == grpc.StatusCode.UNAUTHENTICATED
+        info = Client(s.address).info()
+        museum = pathlib.Path(os.environ["SYNMOV_SOURCE_DIR"]) / "scenes" / "museum.json"
+        assert info.scene_sha256 == hashlib.sha256(museum.read_bytes()).hexdigest()
+        assert [cam.id for cam in info.cameras][:1] == ["cam_entrance"]
+        assert (info.cameras[0].width, info.cameras[0].height) == SIZE
+        assert (info.first_frame, info.end_frame, info.frame) == (0, 2, -1)
         frames = [f.frame for f in Client(s.address).frames("cam_entrance", ["rgb"])]
         assert frames == [0, 1]
         channel.close()
