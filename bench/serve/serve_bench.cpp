@@ -134,6 +134,11 @@ double in_process_fps(const synmov::Scene& scene, const synmov::WorldOptions& wo
   return (frames - 1) / (ms_since(t0, Clock::now()) / 1000.0);
 }
 
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -151,12 +156,15 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  const int runs = synmov::bench::runs_from_env(3);
   const synmov::Scene scene = synmov::builtin_museum();
   synmov::WorldOptions wo;
   wo.threads = threads;
   synmov::bench::print_header("synmov serve: lockstep clients against the in-process render");
-  std::printf("museum, %dx%d, rgb+depth+ids, %d frames, %d render threads, software backend\n",
-              width, height, frames, threads);
+  std::printf(
+      "museum, %dx%d, rgb+depth+ids, %d frames, %d render threads, software backend, median of "
+      "%d rounds\n",
+      width, height, frames, threads, runs);
   std::printf("%-8s %-7s %12s %12s %8s %14s %11s\n", "views", "clients", "served fps",
               "in-proc fps", "ratio", "latency med ms", "p95 ms");
   for (int views : {1, 4}) {
@@ -164,8 +172,22 @@ int main(int argc, char** argv) {
       if (views == 4 && clients == 1) continue;  // one client watches one view: row above
       // The views watched: client i watches view i % views.
       const int watched = std::min(clients, views);
-      const double base = in_process_fps(scene, wo, width, height, frames, threads, watched);
-      const Result r = run_session(scene, wo, width, height, frames, threads, clients, views);
+      // Rounds alternate the two so that load drift on a shared machine hits both alike;
+      // medians of SYNMOV_BENCH_RUNS (3) rounds.
+      std::vector<double> bases, served, med, p95;
+      Result r;
+      for (int k = 0; k < runs; ++k) {
+        bases.push_back(in_process_fps(scene, wo, width, height, frames, threads, watched));
+        const Result one = run_session(scene, wo, width, height, frames, threads, clients, views);
+        served.push_back(one.fps);
+        med.push_back(one.latency_median_ms);
+        p95.push_back(one.latency_p95_ms);
+        r.frames_each = k == 0 ? one.frames_each : std::min(r.frames_each, one.frames_each);
+      }
+      const double base = median(bases);
+      r.fps = median(served);
+      r.latency_median_ms = median(med);
+      r.latency_p95_ms = median(p95);
       std::printf("%-8d %-7d %12.2f %12.2f %8.2f %14.1f %11.1f%s\n", watched, clients, r.fps, base,
                   r.fps / base, r.latency_median_ms, r.latency_p95_ms,
                   r.frames_each == frames ? "" : "  (frames missing!)");
