@@ -129,6 +129,8 @@ struct Server::Impl {
   int pending_count = 0;
   std::uint64_t next_sequence = 0;
   bool stopping = false, over = false;
+  /// Stepping thread: each PTZ camera's pose at the last frame produced (home before any).
+  std::map<std::size_t, PtzState> last_pose;
 
   Impl(World& w, Renderer& r, ServeOptions o, SessionIdentity id)
       : world(w),
@@ -597,6 +599,20 @@ void Server::Impl::produce(int f, std::vector<Pending> commands,
     }
   }
   const FrameContent content = world.people_at(f);
+  // Every PTZ camera steps every frame, watched or not (ptz_at integrates forward from the
+  // last frame asked: one step, never a rewind), and says whether it moved since frame f - 1.
+  std::map<std::size_t, PtzState> poses;
+  std::set<std::size_t> moved;
+  for (std::size_t i = 0; i < served.size(); ++i) {
+    if (!served[i].ptz) continue;
+    const PtzState now = world.ptz_at(served[i].id, f);
+    const auto prev = last_pose.find(i);
+    const PtzState before = prev != last_pose.end() ? prev->second : PtzState{};
+    if (now.pan != before.pan || now.tilt != before.tilt || now.zoom != before.zoom)
+      moved.insert(i);
+    poses[i] = now;
+    last_pose[i] = now;
+  }
   LoggedFrame lf{f, {}};
   for (const auto& [camera, sets] : views) {
     ChannelBits all = 0;
@@ -613,13 +629,8 @@ void Server::Impl::produce(int f, std::vector<Pending> commands,
     if (opt.width > 0) cam = cam.resized(opt.width, opt.height);
     FrameMeta meta{f, f / world.scene().fps, &cam, {}, false};
     if (cam.ptz) {
-      meta.pose = world.ptz_at(id, f);
-      if (f > 0) {
-        const PtzState before = world.ptz_at(id, f - 1);
-        meta.moved = before.pan != meta.pose.pan || before.tilt != meta.pose.tilt ||
-                     before.zoom != meta.pose.zoom;
-        world.ptz_at(id, f);  // back to f: the next frame steps from here
-      }
+      meta.pose = poses.at(camera);
+      meta.moved = moved.count(camera) != 0;
     }
     FrameBuffers fb;
     if (render_channels(all) != 0) {
@@ -765,6 +776,9 @@ void Server::run() {
   Impl& s = *impl_;
   if (!s.grpc_server) throw Error("serve: run() before start()");
   s.world.people_at(s.opt.first_frame);
+  if (s.opt.first_frame > 0)
+    for (std::size_t i = 0; i < s.served.size(); ++i)
+      if (s.served[i].ptz) s.last_pose[i] = s.world.ptz_at(s.served[i].id, s.opt.first_frame - 1);
   auto last_frame_at = Clock::now() - std::chrono::hours(1);
   try {
     for (int f = s.opt.first_frame; f <= s.opt.end_frame; ++f) {
