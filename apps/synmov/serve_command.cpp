@@ -337,7 +337,10 @@ int run_replay_command(int argc, char** argv) {
     }
     const auto& lf = std::get<serve::LoggedFrame>(ev);
     const FrameContent content = world.people_at(lf.frame);
-    for (const auto& [id, bits] : lf.views) {
+    for (const auto& view : lf.views) {
+      // Not a structured binding: clang 14 cannot capture one in the lambda below.
+      const std::string& id = view.first;
+      const serve::ChannelBits bits = view.second;
       if (!fj.scene.find_camera(id))
         throw Error("session log " + args.log + ": frame " + std::to_string(lf.frame) +
                     " served camera '" + id + "', which the scene does not have");
