@@ -233,3 +233,25 @@ def test_a_ptz_camera_follows_a_person_and_the_session_replays_bit_for_bit():
         ids = cv2.imread(str(replay / "cam_fixed" / "instance" / f"{f.frame:06d}.png"),
                          cv2.IMREAD_UNCHANGED)
         assert np.array_equal(ids, f.ids)
+
+
+def test_replay_refuses_another_scene_and_a_damaged_log():
+    work = tmp_dir("replay_refusals")
+    log = work / "session.log"
+    with Server("--frames", "0:1", "--log", log) as s:
+        list(Client(s.address).frames("cam_egypt", ["ids"]))
+    lines = log.read_text().splitlines()
+    other = work / "other.log"
+    other.write_text(lines[0].replace('"scene_sha256":"', '"scene_sha256":"0') + "\n" +
+                     "\n".join(lines[1:]) + "\n")
+    p = subprocess.run([os.environ["SYNMOV_BIN"], "replay", other, "--out", work / "o"],
+                       capture_output=True, text=True, timeout=60)
+    assert p.returncode == 1
+    assert "ran a scene with 0" in p.stderr
+    bad = work / "bad.log"
+    bad.write_text(lines[0] + "\n" + '{"produced": "x"}\n')
+    p = subprocess.run([os.environ["SYNMOV_BIN"], "replay", bad, "--out", work / "o"],
+                       capture_output=True, text=True, timeout=60)
+    assert p.returncode == 1
+    assert "bad.log:2: field 'produced'" in p.stderr
+    assert not (work / "o").exists()  # refused before any output
