@@ -164,7 +164,9 @@ struct Server::Impl {
 
   // --- stepping (run's thread) ---
   bool ready(int f, Clock::time_point last_frame_at) const;
-  void drop_late(Clock::time_point now);
+  /// Removes the lockstep subscribers past their deadline (under m) and returns them, for
+  /// their streams to be ended outside the lock.
+  std::vector<std::shared_ptr<Subscriber>> drop_late(Clock::time_point now);
   void produce(int f, std::vector<Pending> commands,
                const std::map<std::size_t, std::set<ChannelBits>>& views,
                const std::vector<std::shared_ptr<Subscriber>>& receivers);
@@ -557,23 +559,20 @@ bool Server::Impl::ready(int f, Clock::time_point last_frame_at) const {
   return true;
 }
 
-void Server::Impl::drop_late(Clock::time_point now) {
+std::vector<std::shared_ptr<Subscriber>> Server::Impl::drop_late(Clock::time_point now) {
   const auto timeout = std::chrono::duration<double>(opt.lockstep_timeout);
+  std::vector<std::shared_ptr<Subscriber>> late;
   for (auto it = subs.begin(); it != subs.end();) {
     Subscriber& s = *it->second;
     if (s.lockstep && s.sent_frame == produced && s.acked_frame < produced &&
         now - s.sent_at > timeout) {
-      request_finish(s,
-                     grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED,
-                                  "lockstep: frame " + std::to_string(produced) +
-                                      " was not acknowledged within " + fmt(opt.lockstep_timeout) +
-                                      " s; dropped"),
-                     true);
+      late.push_back(it->second);
       it = subs.erase(it);
     } else {
       ++it;
     }
   }
+  return late;
 }
 
 void Server::Impl::produce(int f, std::vector<Pending> commands,
@@ -789,7 +788,20 @@ void Server::run() {
         std::unique_lock lk(s.m);
         for (;;) {
           if (s.stopping) break;
-          s.drop_late(Clock::now());
+          if (const auto late = s.drop_late(Clock::now()); !late.empty()) {
+            // Ended outside the lock: gRPC may run a stream's reactions on this thread.
+            lk.unlock();
+            for (const auto& sub : late)
+              Impl::request_finish(
+                  *sub,
+                  grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED,
+                               "lockstep: frame " + std::to_string(sub->sent_frame) +
+                                   " was not acknowledged within " + fmt(s.opt.lockstep_timeout) +
+                                   " s; dropped"),
+                  true);
+            lk.lock();
+            continue;
+          }
           if (s.ready(f, last_frame_at)) break;
           s.cv.wait_for(lk, kPollInterval);
         }
