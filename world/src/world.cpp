@@ -16,12 +16,12 @@ namespace synmov {
 
 namespace {
 
-CharacterInput placement_input(const PersonPlacement& p, double time) {
+CharacterInput placement_input(const PersonTrack& track, double time) {
+  const TrackPose pose = track_pose(track, time);
   CharacterInput in;
-  const glm::dvec2 at = p.at + p.velocity * time;
-  in.position = glm::dvec3(at, 0.0);
-  in.velocity = p.velocity;
-  in.heading = p.heading;
+  in.position = glm::dvec3(pose.position, 0.0);
+  in.velocity = pose.velocity;
+  in.heading = pose.heading;
   return in;
 }
 
@@ -56,6 +56,11 @@ World::World(const Scene& scene, WorldOptions options)
   }
 #endif
   mesh_rooms_ = mesh_rooms(scene_, statics().meshes);
+  // Placed people walk tracks routed on the plan (the scene's validation built the same ones).
+  if (!scene_.people.empty()) {
+    router_ = std::make_unique<PlanRouter>(scene_, kPlacedPersonRadius);
+    tracks_ = person_tracks(scene_, *router_);
+  }
 }
 
 const StaticGeometry& World::statics() const {
@@ -93,9 +98,10 @@ std::unique_ptr<World::People> World::start_people() const {
     people->ids.push_back(id);
   }
   // Animators keep a reference to their model: made after `models` stops growing.
+  people->placed.resize(scene_.people.size());
   for (std::size_t i = 0; i < scene_.people.size(); ++i) {
     people->animators.emplace_back(people->models[i]);
-    people->animators.back().reset(placement_input(scene_.people[i], 0.0));
+    people->animators.back().reset(placement_input(tracks_[i], 0.0));
   }
   people->frame = 0;
   return people;
@@ -111,11 +117,17 @@ FrameContent World::people_at(int frame) {
   if (!people_ || people_->frame > frame) people_ = start_people();
   while (people_->frame < frame) {
     ++people_->frame;
+    apply_commands(*people_);
 #ifdef SYNMOV_WORLD_HAVE_CROWD
-    if (people_->crowd) people_->crowd->step(dt);
+    if (people_->crowd) {
+      drive_visitors(*people_);
+      people_->crowd->step(dt);
+    }
 #endif
-    for (std::size_t i = 0; i < people_->animators.size(); ++i)
-      people_->animators[i].step(placement_input(scene_.people[i], people_->frame * dt), dt);
+    for (std::size_t i = 0; i < people_->animators.size(); ++i) {
+      advance_placed(*people_, i, dt);
+      people_->animators[i].step(placed_input(*people_, i, people_->frame * dt), dt);
+    }
   }
 #ifdef SYNMOV_WORLD_HAVE_CROWD
   if (people_->crowd) {
@@ -135,7 +147,7 @@ FrameContent World::people_at(int frame) {
 #endif
   // Placed people's ids follow every visitor's, so the list stays sorted by id.
   for (std::size_t i = 0; i < people_->animators.size(); ++i) {
-    const CharacterInput in = placement_input(scene_.people[i], c.time);
+    const CharacterInput in = placed_input(*people_, i, c.time);
     PersonState p;
     p.id = people_->ids[i];
     p.role = PersonRole::Placed;

@@ -28,6 +28,7 @@
 
 #include "synmov/lib.h"
 #include "synmov/rays.h"
+#include "synmov/scene/obstacle_map.h"
 
 namespace synmov::crowd {
 
@@ -99,67 +100,12 @@ double time_to_impact(glm::dvec2 d, glm::dvec2 v_rel, double gap);
 double collision_strength(double t_o, double gain, double tau);
 
 // ---------------------------------------------------------------------------------------------
-// Obstacles in 2-D (walls and pedestals): the exact geometry behind the swept guarantee.
+// Obstacles in 2-D (walls and pedestals): the exact geometry behind the swept guarantee. They
+// live in lib/scene (synmov/scene/obstacle_map.h) so that world/ routes placed people on them
+// also in builds without crowd/; named here too so that crowd code keeps writing them.
 
-struct Obstacle {
-  std::vector<glm::dvec2> polygon;  ///< convex, counter-clockwise, metres
-  std::string name;                 ///< "wall r1 edge 2", "pedestal e3", for messages
-};
-
-/// Convex obstacles with a uniform grid index. Build once; queries are const and thread-safe.
-class ObstacleMap {
- public:
-  ObstacleMap() = default;
-  /// Walls of the floor plan (boxes of wall_thickness centred on room edges, door openings cut,
-  /// corners closed) and pedestal footprints. Throws Error on a degenerate plan.
-  static ObstacleMap from_scene(const Scene& scene);
-  /// Adds a wall box of `thickness` centred on segment a-b (extended by thickness/2 at both
-  /// ends when `extend_ends`).
-  void add_wall(glm::dvec2 a, glm::dvec2 b, double thickness, std::string name,
-                bool extend_ends = true);
-  /// Adds a convex polygon (any orientation; made counter-clockwise). Throws Error if not
-  /// convex or not finite.
-  void add_polygon(std::vector<glm::dvec2> polygon, std::string name);
-  /// Builds the grid index; call after the last add (the constructor helpers call it).
-  void finalize(double cell_size = 1.0);
-
-  std::span<const Obstacle> obstacles() const { return obstacles_; }
-  /// Distance from p to the nearest obstacle (0 inside), m; +inf without obstacles in `range`.
-  double clearance(glm::dvec2 p, double range, int* which = nullptr) const;
-  /// Distance from segment a-b to the nearest obstacle, m (+inf beyond `range` of the segment).
-  double segment_clearance(glm::dvec2 a, glm::dvec2 b, double range) const;
-  /// Whether any obstacle lies within `range` of p (broad phase: by bounding boxes).
-  bool any_near(glm::dvec2 p, double range) const;
-
-  struct Clip {
-    glm::dvec2 position;     ///< where the move ends
-    glm::dvec2 normal{0.0};  ///< unit contact normal (out of the obstacle), zero without contact
-    /// A second unit normal when the end touches two obstacles facing different ways (a
-    /// corner), else zero: the velocity must lose its part into both.
-    glm::dvec2 normal2{0.0};
-    bool contact = false;  ///< the move was clipped
-  };
-  /// The swept guarantee: moves a disc of radius r from p0 towards p1 without its centre ever
-  /// coming closer than min(r + epsilon, clearance(p0)) to any obstacle along the way; when
-  /// the straight move would, it stops at the last safe point and slides along the contact
-  /// tangent for the rest (again checked).
-  Clip clip_move(glm::dvec2 p0, glm::dvec2 p1, double r, double epsilon) const;
-
-  /// Whether the straight segment a-b keeps the same clearance clip_move guarantees from a:
-  /// min(r + epsilon, clearance(a)) (used to keep a whole step's chord clear over substeps).
-  bool chord_clear(glm::dvec2 a, glm::dvec2 b, double r, double epsilon) const;
-
-  /// Candidate obstacle indices whose boxes meet [lo, hi] (sorted, unique) into `out`.
-  void query(glm::dvec2 lo, glm::dvec2 hi, std::vector<int>& out) const;
-
- private:
-  std::vector<Obstacle> obstacles_;
-  std::vector<glm::dvec2> box_lo_, box_hi_;
-  glm::dvec2 grid_lo_{0.0};
-  double cell_ = 1.0;
-  int nx_ = 0, ny_ = 0;
-  std::vector<int> cell_start_, cell_items_;
-};
+using synmov::Obstacle;
+using synmov::ObstacleMap;
 
 // ---------------------------------------------------------------------------------------------
 // Rays: synmov::RayScene (rays/, Embree 3 finds the triangle; distance and normal are
@@ -287,6 +233,10 @@ class CrowdCore {
   /// (a group index out of range, a trail of another capacity, non-finite state); the core is
   /// then unchanged.
   void load_state(BinaryReader& in);
+  /// Moves agent `agent` (index) into group `group`: from the next step it follows that group's
+  /// trail from its newest position (issue 17: a visitor taken over by a client gets a group
+  /// of its own). Throws Error for an unknown agent or group.
+  void set_agent_group(std::size_t agent, int group);
   /// Sets a group's interest gradient alone (no trail record, unlike set_drive).
   void set_interest_gradient(int group, std::function<glm::dvec2(glm::dvec2)> gradient);
 
@@ -322,8 +272,6 @@ struct SimulationOptions {
   /// Followers' preferred speed = this times the group's leader speed (capped at max_speed),
   /// so they keep up with the leader, 1.
   double follower_speed_factor = 1.2;
-  /// A member of a group whose leader has left is taken out within this of the exit, m.
-  double exit_reach = 1.5;
 };
 
 /// One person as seen from outside.
@@ -338,10 +286,26 @@ struct AgentView {
   int dominant_exhibit = -1;  ///< index into Scene::exhibits, -1 none
 };
 
-/// Visitor groups of a scene: they enter through their door at their entry time (members
-/// spawned deterministically from RandomStream(seed, group, member)), follow their leader
-/// (driven by the dominant interest field, fields/), stand and look at what they enjoy, and
-/// leave when the time budget is spent.
+/// A character client's hold on one visitor for the next steps (issue 17; world/ keeps the
+/// commands, routes goals and sets this before every step). The visitor leaves its group's
+/// trail for a group of its own whose leader stands at `target`: the same pull, collision
+/// avoidance, visibility rays and swept wall guarantee as every visitor.
+struct VisitorDrive {
+  /// Where the visitor is pulled, world metres: the next waypoint of a routed goal, or the
+  /// visitor's position plus a wished velocity times damping / leader_stiffness (the pull's
+  /// steady state is then that velocity, capped at the preferred speed).
+  glm::dvec2 target{0.0};
+  /// Joint targets relative to the body heading, radians (characters'
+  /// joints_from_body_angles), or none: the joints do what they would (look at exhibits).
+  bool has_joints = false;
+  double torso_yaw = 0.0, head_yaw = 0.0, head_pitch = 0.0;
+};
+
+/// Visitor groups of a scene: they enter through their door from outside from their entry time
+/// on, one member after another (each appears beyond the wall on the far side of the door and
+/// walks in; jitter from RandomStream(seed, group, member)), follow their leader (driven by the
+/// dominant interest field, fields/), stand and look at what they enjoy, and leave through the
+/// same door when the time budget is spent (docs/crowd.md section 4).
 class CrowdSimulation {
  public:
   /// Throws SceneError / Error on bad groups (unknown door, speed <= 0, no reachable exhibit
@@ -357,6 +321,14 @@ class CrowdSimulation {
   double time() const;
   /// People present now, sorted by id.
   std::vector<AgentView> agents() const;
+  /// Takes visitor `id` (present) over for the following steps, or with nullopt gives it back
+  /// to its group (it then follows its group's trail from the newest position it can see).
+  /// Throws Error when no present visitor has that id or the target is not finite. Which
+  /// visitors are held and their own groups are part of save_state; the drives themselves are
+  /// the caller's to set again after load_state (world/ does, before every step).
+  void set_visitor_drive(std::uint32_t id, const std::optional<VisitorDrive>& drive);
+  /// The preferred speed of visitor `id`, m/s (what a routed goal is walked at).
+  double visitor_speed(std::uint32_t id) const;
   /// Posed world meshes of every present person (instance_id = person id), for rendering.
   void posed_meshes(std::vector<Mesh>& dynamic, std::vector<Material>& dynamic_materials) const;
   const CrowdCore& core() const;
