@@ -332,8 +332,13 @@ int run_replay_command(int argc, char** argv) {
       }
       continue;
     }
-    if (std::get_if<serve::LoggedPerson>(&ev)) {
-      continue;  // this build's world has no driven people: the session refused them too
+    if (const auto* p = std::get_if<serve::LoggedPerson>(&ev)) {
+      try {
+        serve::apply_person_command(world, *p);
+      } catch (const Error&) {
+        // Refused in the session the same way (its log says so in a "refused" line).
+      }
+      continue;
     }
     const auto& lf = std::get<serve::LoggedFrame>(ev);
     const FrameContent content = world.people_at(lf.frame);

@@ -74,14 +74,6 @@ std::string fmt(double v) {
 
 }  // namespace
 
-// Character commands reach the world through World::command_person (issue 17's world half,
-// not in this build yet): until it is, CommandPerson answers UNIMPLEMENTED and nothing is
-// queued, so apply_person is never reached.
-constexpr bool kWorldDrivesPeople = false;
-void apply_person(World&, const LoggedPerson&) {
-  throw Error("this build's world has no driven people (World::command_person)");
-}
-
 class SubscribeStream;
 
 // One subscriber. The fields under "server" are guarded by Server::Impl::m, the others by mu.
@@ -496,10 +488,6 @@ grpc::Status Server::Impl::command_camera(const grpc::CallbackServerContext* ctx
 grpc::Status Server::Impl::command_person(const grpc::CallbackServerContext* ctx,
                                           const pb::PersonCommand& c, pb::CommandReply* reply) {
   if (grpc::Status st = check_token(ctx); !st.ok()) return st;
-  if (!kWorldDrivesPeople)
-    return grpc::Status(grpc::StatusCode::UNIMPLEMENTED,
-                        "CommandPerson: this build's world has no driven people yet "
-                        "(World::command_person, issue 17); camera control works");
   if (c.id() < 1 || c.id() > 65535)
     return grpc::Status(
         grpc::StatusCode::INVALID_ARGUMENT,
@@ -521,6 +509,15 @@ grpc::Status Server::Impl::command_person(const grpc::CallbackServerContext* ctx
     if (n.has && !std::isfinite(n.v))
       return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
                           std::string("PersonCommand.") + n.name + " is not a finite number");
+  if (c.kind() == pb::PersonCommand::VELOCITY && std::hypot(c.x(), c.y()) > kMaxCommandSpeed)
+    return grpc::Status(grpc::StatusCode::OUT_OF_RANGE,
+                        "PersonCommand: velocity " + fmt(std::hypot(c.x(), c.y())) +
+                            " m/s is above the limit of " + fmt(kMaxCommandSpeed) + " m/s");
+  for (const auto& n : numbers)
+    if (n.has && n.name[0] != 'x' && n.name[0] != 'y' && std::abs(n.v) > kMaxCommandAngle)
+      return grpc::Status(
+          grpc::StatusCode::OUT_OF_RANGE,
+          std::string("PersonCommand.") + n.name + ": " + fmt(n.v) + " rad is beyond a full turn");
   // Whether the id exists, the goal is reachable or the speed sane is the world's to say when
   // the command is applied (World::command_person throws naming the field): the log records the
   // refusal and a replay refuses it the same way.
@@ -591,7 +588,7 @@ void Server::Impl::produce(int f, std::vector<Pending> commands,
       auto& pc = std::get<LoggedPerson>(p);
       log.person(pc);
       try {
-        apply_person(world, pc);
+        apply_person_command(world, pc);
       } catch (const Error& e) {
         log.refused(pc.sequence, f, e.what());
       }

@@ -91,6 +91,19 @@ void SessionLogWriter::refused(std::uint64_t sequence, int frame, const std::str
   line(json{{"refused", sequence}, {"frame", frame}, {"error", why}}.dump());
 }
 
+void apply_person_command(World& world, const LoggedPerson& p) {
+  PersonCommand c;
+  c.id = p.id;
+  c.kind = p.kind == 0   ? PersonCommand::Kind::Goal
+           : p.kind == 1 ? PersonCommand::Kind::Velocity
+                         : PersonCommand::Kind::Release;
+  c.target = glm::dvec2(p.x, p.y);
+  c.head_yaw = p.head_yaw;
+  c.head_pitch = p.head_pitch;
+  c.torso_yaw = p.torso_yaw;
+  world.command_person(c);
+}
+
 namespace {
 
 struct LineReader {

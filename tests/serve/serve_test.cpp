@@ -350,21 +350,106 @@ TEST_SUITE("serve") {
     CHECK(refused == 40);
     {
       auto chars = pb::Characters::NewStub(ch);
-      grpc::ClientContext ctx;
-      deadline(ctx, 5000ms);
-      ctx.AddMetadata("synmov-token", kToken);
+      const auto person = [&](pb::PersonCommand pc, const char* token = kToken) {
+        grpc::ClientContext ctx;
+        deadline(ctx, 5000ms);
+        if (token) ctx.AddMetadata("synmov-token", token);
+        pb::CommandReply r2;
+        return chars->CommandPerson(&ctx, pc, &r2);
+      };
       pb::PersonCommand pc;
       pc.set_id(1);
-      pb::CommandReply r2;
-      const grpc::Status st = chars->CommandPerson(&ctx, pc, &r2);
-      CHECK(st.error_code() == grpc::StatusCode::UNIMPLEMENTED);
-      CHECK(st.error_message().find("command_person") != std::string::npos);
+      pc.set_kind(pb::PersonCommand::VELOCITY);
+      pc.set_x(50.0);  // m/s
+      CHECK(person(pc).error_code() == grpc::StatusCode::OUT_OF_RANGE);
+      pc.set_x(std::nan(""));
+      CHECK(person(pc).error_code() == grpc::StatusCode::INVALID_ARGUMENT);
+      pc.set_x(0.5);
+      CHECK(person(pc, nullptr).error_code() == grpc::StatusCode::UNAUTHENTICATED);
+      pc.set_head_yaw(20.0);
+      CHECK(person(pc).error_code() == grpc::StatusCode::OUT_OF_RANGE);
+      pc.set_id(0);
+      CHECK(person(pc).error_code() == grpc::StatusCode::INVALID_ARGUMENT);
     }
     // And frames are still served to a good client.
     Viewer v(*stub, s.world.scene().cameras[0].id, {pb::IDS});
     REQUIRE(v.ok);
     CHECK(read_all(*stub, v).size() == 3);
     s.join();
+  }
+
+  TEST_CASE("a character client drives a person from the frame the server names, as logged") {
+    const auto log = temp_path("person_session.log");
+    sv::ServeOptions o = options(12);
+    o.log = log;
+    std::vector<pb::Frame> frames;
+    std::uint16_t guard = 1;  // the first placed person: after every group member
+    std::string cam;
+    {
+      Session s(o);
+      for (const synmov::VisitorGroup& g : s.world.scene().groups) guard += std::uint16_t(g.size);
+      cam = s.world.scene().cameras[0].id;
+      auto ch = connect(s.address);
+      auto stub = pb::Cameras::NewStub(ch);
+      auto chars = pb::Characters::NewStub(ch);
+      Viewer v(*stub, cam, {pb::RGB, pb::IDS});
+      REQUIRE(v.ok);
+      pb::Frame f;
+      while (v.next(f)) {
+        frames.push_back(f);
+        if (f.frame() == 1 || f.frame() == 2) {
+          grpc::ClientContext ctx;
+          deadline(ctx, 5000ms);
+          ctx.AddMetadata("synmov-token", kToken);
+          pb::PersonCommand pc;
+          pc.set_id(f.frame() == 1 ? guard : 9999);  // 9999: no such person
+          pc.set_kind(pb::PersonCommand::VELOCITY);
+          pc.set_x(0.0);
+          pc.set_y(-0.8);
+          pc.set_head_yaw(0.4);
+          pc.set_at_frame(f.frame() + 2);
+          pb::CommandReply rep;
+          REQUIRE(chars->CommandPerson(&ctx, pc, &rep).ok());
+          CHECK(rep.frame() == f.frame() + 2);
+        }
+        REQUIRE(ack(*stub, v.subscribed.subscription(), f.frame()).ok());
+      }
+      s.join();
+      CHECK(s.world.driven_people() == std::vector<std::uint16_t>{guard});
+    }
+    REQUIRE(frames.size() == 12);
+    const sv::SessionLog sl = sv::read_session_log(log);
+    synmov::World replay(test_scene(), world_options());
+    synmov::World undriven(test_scene(), world_options());
+    auto r = synmov::make_software_renderer();
+    int persons = 0;
+    replay.people_at(0);
+    for (const sv::LogEvent& ev : sl.events) {
+      if (const auto* p = std::get_if<sv::LoggedPerson>(&ev)) {
+        ++persons;
+        if (p->id == guard) {
+          CHECK(p->frame == 3);
+          sv::apply_person_command(replay, *p);
+        } else {
+          CHECK_THROWS_AS(sv::apply_person_command(replay, *p), synmov::Error);
+        }
+      } else if (const auto* f = std::get_if<sv::LoggedFrame>(&ev)) {
+        CHECK(frames[f->frame].rgb().data() == rgb_of(replay, *r, cam, f->frame));
+      }
+    }
+    CHECK(persons == 2);
+    std::ifstream in(log);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    CHECK(text.find("\"refused\":") != std::string::npos);  // the unknown person, with why
+    CHECK(replay.driven_people() == std::vector<std::uint16_t>{guard});
+    // Driven, the guard is elsewhere than on its route by the end.
+    const auto where = [&](synmov::World& w) {
+      for (const synmov::PersonState& p : w.people_at(11).people)
+        if (p.id == guard) return p.position;
+      FAIL("the guard is not in the frame");
+      return glm::dvec2(0.0);
+    };
+    CHECK(glm::length(where(replay) - where(undriven)) > 0.1);
   }
 
   TEST_CASE("a lockstep client that stops acknowledging is dropped after the timeout") {

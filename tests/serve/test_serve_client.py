@@ -154,10 +154,12 @@ def test_non_loopback_addresses_need_allow_remote():
     assert "--allow-remote" in p.stderr
 
 
-def test_a_ptz_camera_follows_a_person_and_the_session_replays_bit_for_bit():
-    """A PTZ client keeps the person it sees most of centred in cam_entrance (visual servoing on
-    the ids channel, each order for the next frame given before the acknowledgement), beside a
-    fixed copy of the camera; the replay of the log reproduces every frame of both."""
+def test_a_ptz_camera_follows_a_driven_person_and_the_session_replays_bit_for_bit():
+    """Two camera clients and one character client in lockstep: the character client takes over
+    the person cam_entrance sees most of and walks them; a PTZ client keeps that person centred
+    (visual servoing on the ids channel, each order for the next frame given before the
+    acknowledgement), beside a fixed copy of the camera; the replay of the log reproduces every
+    frame of both."""
     import json
     work = tmp_dir("ptz_follow")
     scene = json.loads((pathlib.Path(os.environ["SYNMOV_SOURCE_DIR"]) / "scenes" /
@@ -187,6 +189,10 @@ def test_a_ptz_camera_follows_a_person_and_the_session_replays_bit_for_bit():
             if target is None:
                 vals, counts = np.unique(ids[ids > 0], return_counts=True)
                 target = int(vals[np.argmax(counts)])
+                # The character client: the person walks across the room from frame 1 on.
+                r = Client(s.address, token=TOKEN).command_person(
+                    target, velocity=(0.6, -0.4), head_yaw=0.3, at_frame=1)
+                assert r.frame == 1
             ys, xs = np.nonzero(ids == target)
             k = f.calibration
             ptz.append((f.frame, xs.mean() - k.cx if len(xs) else None, k.pan, m.SerializeToString()))

@@ -133,6 +133,12 @@ struct LoggedPerson {
 };
 using LogEvent = std::variant<LoggedCamera, LoggedPerson, LoggedFrame>;
 
+/// The world's half of a person command: World::command_person with the command's kind, target
+/// and joint targets, the one conversion the server and `synmov replay` share. Throws Error as
+/// command_person does (unknown id, goal off the plan or unreachable, absurd speed or angle).
+/// Call it between people_at(p.frame - 1) and people_at(p.frame).
+void apply_person_command(World& world, const LoggedPerson& p);
+
 struct SessionLog {
   SessionIdentity identity;
   int first_frame = 0, end_frame = 0;
