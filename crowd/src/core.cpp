@@ -919,18 +919,7 @@ struct StepKernel {
         const double closing = -geo::dot(v - vj, dh);
         if (closing > 0) impulse += dh * (0.5 * closing);
       }
-      const glm::dvec2 u = v - vj;
-      const double t_o = dist > 0 ? impact_time(d, dist, u, gap) : impact_time(dh, 1.0, u, gap);
-      const double alpha = strength(t_o, P.collision_gain, P.collision_tau);
-      if (alpha > 0) {
-        glm::dvec2 c = d + u * t_o;  // relative position at the predicted impact
-        const double cl = geo::length(c);
-        glm::dvec2 no = cl > 0 ? c / cl : dh;
-        const double ul = geo::length(u);
-        if (ul > 0) no += glm::dvec2(u.y, -u.x) * (P.pass_right_bias / ul);
-        const double nl = geo::length(no);
-        if (nl > 0) avoid += no * (alpha / nl);
-      }
+      avoid_person(d, dist, dh, v - vj, gap, avoid);
     }
     // Kinematic people (placed people the crowd does not move), out of line: scenes without
     // them pay one size test.
@@ -944,6 +933,24 @@ struct StepKernel {
     w.F = F, w.relax = relax, w.impulse = impulse;
     w.blocked = blocked, w.oncoming = oncoming;
     w.limits = limits;
+  }
+
+  // The predictive part of E_C for one person (another visitor or a kinematic person): from
+  // the relative position d (dist = |d|, dh its direction), the relative velocity u and the
+  // gap between the bodies (m), the time to impact t_o and the push n_o away from the
+  // predicted impact point, biased to pass on the right; added to `avoid` (1/s^2).
+  [[gnu::always_inline]] void avoid_person(glm::dvec2 d, double dist, glm::dvec2 dh, glm::dvec2 u,
+                                           double gap, glm::dvec2& avoid) const {
+    const double t_o = dist > 0 ? impact_time(d, dist, u, gap) : impact_time(dh, 1.0, u, gap);
+    const double alpha = strength(t_o, P.collision_gain, P.collision_tau);
+    if (!(alpha > 0)) return;
+    const glm::dvec2 c = d + u * t_o;  // relative position at the predicted impact
+    const double cl = geo::length(c);
+    glm::dvec2 no = cl > 0 ? c / cl : dh;
+    const double ul = geo::length(u);
+    if (ul > 0) no += glm::dvec2(u.y, -u.x) * (P.pass_right_bias / ul);
+    const double nl = geo::length(no);
+    if (nl > 0) avoid += no * (alpha / nl);
   }
 
   // people_forces' part for the kinematic people: the same terms as for another visitor, but
@@ -985,18 +992,7 @@ struct StepKernel {
         const double closing = -geo::dot(v - vj, dh);
         if (closing > 0) impulse += dh * closing;
       }
-      const glm::dvec2 u = v - vj;
-      const double t_o = dist > 0 ? impact_time(d, dist, u, gap) : impact_time(dh, 1.0, u, gap);
-      const double alpha = strength(t_o, P.collision_gain, P.collision_tau);
-      if (alpha > 0) {
-        glm::dvec2 c = d + u * t_o;
-        const double cl = geo::length(c);
-        glm::dvec2 no = cl > 0 ? c / cl : dh;
-        const double ul = geo::length(u);
-        if (ul > 0) no += glm::dvec2(u.y, -u.x) * (P.pass_right_bias / ul);
-        const double nl = geo::length(no);
-        if (nl > 0) avoid += no * (alpha / nl);
-      }
+      avoid_person(d, dist, dh, v - vj, gap, avoid);
     }
   }
 
