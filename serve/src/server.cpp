@@ -121,6 +121,12 @@ struct Server::Impl {
   int pending_count = 0;
   std::uint64_t next_sequence = 0;
   bool stopping = false, over = false;
+  /// Counters (Server::stats): per scene camera, guarded by m; the peak and the skips are
+  /// updated under a subscriber's mu, hence their own lock.
+  std::vector<ViewStats> view_stats;
+  mutable std::mutex stats_mu;
+  int max_buffers_held = 0;
+  std::vector<std::uint64_t> skipped;  ///< per scene camera, under stats_mu
   /// Stepping thread: each PTZ camera's pose at the last frame produced (home before any).
   std::map<std::size_t, PtzState> last_pose;
 
@@ -133,7 +139,7 @@ struct Server::Impl {
         committed(opt.first_frame) {}
 
   // --- streams (any thread) ---
-  static void deliver(Subscriber& s, grpc::ByteBuffer buf);
+  void deliver(Subscriber& s, grpc::ByteBuffer buf);
   static void request_finish(Subscriber& s, const grpc::Status& status, bool cancel_write);
   void gone(std::uint64_t id) {
     std::lock_guard lk(m);
@@ -226,12 +232,18 @@ void Server::Impl::deliver(Subscriber& s, grpc::ByteBuffer buf) {
     std::lock_guard lk(s.mu);
     if (!s.stream || s.finish_requested || s.cancelled) return;
     if (s.in_flight) {
+      const bool replaced = s.newest.has_value();
       s.newest = std::move(buf);  // newest only: bounded memory per subscriber
+      std::lock_guard st(stats_mu);
+      if (replaced) ++skipped[s.camera];
+      max_buffers_held = std::max(max_buffers_held, 2);
       return;
     }
     s.in_flight = true;
     s.current = std::move(buf);
     stream = s.stream;
+    std::lock_guard st(stats_mu);
+    max_buffers_held = std::max(max_buffers_held, 1);
   }
   // Outside the lock: a write's completion may run on this thread.
   stream->start_write(&s.current);
@@ -634,6 +646,12 @@ void Server::Impl::produce(int f, std::vector<Pending> commands,
       ro.channels = render_channels(all);
       ro.threads = opt.threads;
       fb = world.render(renderer, content, cam, ro);
+      std::lock_guard lk(m);
+      ++view_stats[camera].frames_rendered;
+    }
+    {
+      std::lock_guard lk(m);
+      view_stats[camera].buffers_serialized += sets.size();
     }
     for (ChannelBits b : sets)
       buffers.emplace(
@@ -651,6 +669,7 @@ void Server::Impl::produce(int f, std::vector<Pending> commands,
       if (b == buffers.end()) continue;
       s->sent_frame = f;
       s->sent_at = now;
+      ++view_stats[s->camera].frames_delivered;
       out.emplace_back(s, b->second);
     }
     cv.notify_all();
@@ -681,9 +700,12 @@ Server::Server(World& world, Renderer& renderer, ServeOptions options, SessionId
     throw Error("--lockstep-timeout must be in (0, 86400] seconds");
   if (options.threads < 1) options.threads = 1;
   impl_ = std::make_unique<Impl>(world, renderer, std::move(options), std::move(identity));
-  for (const Camera& c : world.scene().cameras)
+  for (const Camera& c : world.scene().cameras) {
     impl_->served.push_back(impl_->opt.width > 0 ? c.resized(impl_->opt.width, impl_->opt.height)
                                                  : c);
+    impl_->view_stats.push_back(ViewStats{c.id});
+    impl_->skipped.push_back(0);
+  }
 }
 
 namespace {
@@ -760,6 +782,19 @@ int Server::port() const {
 int Server::frames_produced() const {
   std::lock_guard lk(impl_->m);
   return impl_->produced - impl_->opt.first_frame + 1;
+}
+
+ServerStats Server::stats() const {
+  ServerStats out;
+  {
+    std::lock_guard lk(impl_->m);
+    out.views = impl_->view_stats;
+  }
+  std::lock_guard st(impl_->stats_mu);
+  for (std::size_t i = 0; i < out.views.size(); ++i)
+    out.views[i].frames_skipped = impl_->skipped[i];
+  out.max_buffers_held = impl_->max_buffers_held;
+  return out;
 }
 
 void Server::stop() {

@@ -162,6 +162,15 @@ std::string rgb_of(synmov::World& world, synmov::Renderer& r, const std::string&
   return std::string(reinterpret_cast<const char*>(fb.rgb.pixels.data()), fb.rgb.pixels.size());
 }
 
+// This process's resident memory in bytes (Linux /proc/self/status VmRSS, in kB), 0 if unknown.
+std::size_t resident_bytes() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("VmRSS:", 0) == 0) return std::size_t(std::stoull(line.substr(6))) * 1024;
+  return 0;
+}
+
 }  // namespace
 
 TEST_SUITE("serve") {
@@ -539,6 +548,92 @@ TEST_SUITE("serve") {
         CHECK(got[i][f].SerializeAsString() == got[0][f].SerializeAsString());
     }
     CHECK(got[0][2].labels().data().size() == std::size_t(kW * kH));
+  }
+
+  TEST_CASE("a view is rendered once per frame and serialized once per distinct channel set") {
+    // 8 subscribers on one view, in two channel sets (5 + 3): a server that rendered or encoded
+    // per subscriber would count 8 renders or 8 serializations a frame, not 1 and 2.
+    constexpr int kFrames = 4, kA = 5, kB = 3;
+    sv::ServeOptions o = options(kFrames);
+    o.wait_clients = kA + kB;
+    Session s(o);
+    auto stub = pb::Cameras::NewStub(connect(s.address));
+    const std::size_t view = 2;
+    const std::string cam = s.world.scene().cameras[view].id;
+    std::vector<std::size_t> got(kA + kB);
+    std::vector<std::thread> ts;
+    for (int i = 0; i < kA + kB; ++i)
+      ts.emplace_back([&, i] {
+        const auto channels = i < kA ? std::vector<pb::Channel>{pb::RGB, pb::DEPTH}
+                                     : std::vector<pb::Channel>{pb::IDS, pb::CALIBRATION};
+        Viewer v(*stub, cam, channels);
+        REQUIRE(v.ok);
+        got[i] = read_all(*stub, v).size();
+      });
+    for (auto& t : ts) t.join();
+    s.join();
+    for (std::size_t n : got) CHECK(n == kFrames);
+    const sv::ServerStats st = s.server.stats();
+    REQUIRE(st.views.size() == s.world.scene().cameras.size());
+    for (std::size_t c = 0; c < st.views.size(); ++c) {
+      const sv::ViewStats& v = st.views[c];
+      CHECK(v.camera == s.world.scene().cameras[c].id);
+      const bool watched = c == view;
+      CHECK(v.frames_rendered == (watched ? kFrames : 0));
+      CHECK(v.buffers_serialized == (watched ? kFrames * 2 : 0));
+      CHECK(v.frames_delivered == (watched ? kFrames * (kA + kB) : 0));
+      CHECK(v.frames_skipped == 0);  // lockstep: every frame is written
+    }
+    CHECK(st.max_buffers_held >= 1);
+    CHECK(st.max_buffers_held <= 2);
+  }
+
+  TEST_CASE("a free-running client that never reads holds at most two shared frame buffers") {
+    // 640x480 rgb + depth + ids: 2.76 MB a frame (0.92 rgb, 1.23 depth, 0.61 ids). A server that
+    // queued frames for the client that never reads would hold kFrames of them (tens of MB);
+    // this one holds the frame being written (stuck in HTTP/2's flow-control window) and the
+    // newest, both references to the view's one buffer that the lockstep client also gets, and
+    // the frames HTTP/2's window let through before the writes blocked (a few) were written.
+    constexpr int kFrames = 24, kWarm = 8;
+    constexpr double kFrameMB = 640.0 * 480 * (3 + 4 + 2) / 1e6;
+    sv::ServeOptions o = options(kFrames);
+    o.width = 640;
+    o.height = 480;
+    o.wait_clients = 2;
+    o.lockstep_timeout = 30.0;
+    Session s(o);
+    auto stuck_stub = pb::Cameras::NewStub(connect(s.address));  // its own connection
+    auto stub = pb::Cameras::NewStub(connect(s.address));
+    const std::string cam = s.world.scene().cameras[1].id;
+    Viewer stuck(*stuck_stub, cam, {pb::RGB, pb::DEPTH, pb::IDS}, pb::FREE_RUN);  // never reads
+    REQUIRE(stuck.ok);
+    Viewer v(*stub, cam, {pb::RGB, pb::DEPTH, pb::IDS});
+    REQUIRE(v.ok);
+    // RSS after kWarm frames (gRPC's and the allocator's pools warmed) and at the end.
+    std::size_t rss_warm = 0;
+    int n = 0;
+    pb::Frame f;
+    while (v.next(f)) {
+      ++n;
+      if (n == kWarm) rss_warm = resident_bytes();
+      REQUIRE(ack(*stub, v.subscribed.subscription(), f.frame()).ok());
+    }
+    const std::size_t rss_end = resident_bytes();
+    CHECK(n == kFrames);
+    s.join();
+    const sv::ServerStats st = s.server.stats();
+    CHECK(st.max_buffers_held == 2);
+    // The stuck client got at most a couple of frames written; the rest were replaced.
+    CHECK(st.views[1].frames_delivered == std::uint64_t(2 * kFrames));
+    CHECK(st.views[1].frames_skipped >= std::uint64_t(kFrames / 2));
+    // Growth from the warm point (gRPC's pools, the allocator's arenas and the stuck client's
+    // HTTP/2 receive window filled) bounded by 8 frames' worth, 22 MB: a queue for the stuck
+    // client would add (kFrames - kWarm) frames, 44 MB. Measured 6-12 MB; the slack covers both
+    // clients' receive buffers (in this process too) and the allocator keeping freed frames.
+    const double grown_mb = (double(rss_end) - double(rss_warm)) / 1e6;
+    MESSAGE("RSS growth after frame ", kWarm, ": ", grown_mb, " MB (a frame is ", kFrameMB, " MB)");
+    if (rss_warm > 0) CHECK(grown_mb < 8 * kFrameMB);
+    stuck.ctx.TryCancel();
   }
 
   TEST_CASE("a session log is read back, a torn last line is ignored and a bad one named") {

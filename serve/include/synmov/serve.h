@@ -76,6 +76,29 @@ struct SessionIdentity {
   std::string options_json = "{}";
 };
 
+/// What one view (a scene camera) cost the server so far (Server::stats). Counts, not times:
+/// they depend on the subscribers and their channels, never on timing, except frames_skipped
+/// and the free-running subscribers' share of frames_delivered.
+struct ViewStats {
+  std::string camera;                    ///< Camera::id
+  std::uint64_t frames_rendered = 0;     ///< World::render calls (one per frame watched, or 0
+                                         ///< when only calibration is asked)
+  std::uint64_t buffers_serialized = 0;  ///< frame messages encoded: one per frame and
+                                         ///< distinct channel set among its subscribers
+  std::uint64_t frames_delivered = 0;    ///< (subscriber, frame) pairs handed to a stream
+  /// Handed but never written: a free-running subscriber's waiting frame replaced by a newer one.
+  std::uint64_t frames_skipped = 0;
+};
+
+/// The server's counters (Server::stats), per scene camera in Scene::cameras order.
+struct ServerStats {
+  std::vector<ViewStats> views;
+  /// The most frame buffers any one subscriber's stream held at once over the session: the one
+  /// being written plus the one waiting. <= 2 by construction (docs/serve.md, "bounded memory
+  /// per client"); each is a shared reference to the view's one buffer, not a copy.
+  int max_buffers_held = 0;
+};
+
 /// One running session. The World and Renderer are used by run()'s thread only, after start().
 class Server {
  public:
@@ -100,6 +123,9 @@ class Server {
   void stop();
   /// Frames produced so far (for tests and the load run).
   int frames_produced() const;
+  /// The counters so far; callable from any thread (consistent as of the last frame produced
+  /// when called after run() returns).
+  ServerStats stats() const;
 
   /// The server's state (server.cpp; public only so that its gRPC handlers can name it).
   struct Impl;
