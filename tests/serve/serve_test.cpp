@@ -162,6 +162,20 @@ std::string rgb_of(synmov::World& world, synmov::Renderer& r, const std::string&
   return std::string(reinterpret_cast<const char*>(fb.rgb.pixels.data()), fb.rgb.pixels.size());
 }
 
+// Whether this build runs under AddressSanitizer (gcc defines __SANITIZE_ADDRESS__, clang
+// answers __has_feature).
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAddressSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kAddressSanitizer = true;
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+
 // This process's resident memory in bytes (Linux /proc/self/status VmRSS, in kB), 0 if unknown.
 std::size_t resident_bytes() {
   std::ifstream in("/proc/self/status");
@@ -632,7 +646,10 @@ TEST_SUITE("serve") {
     // clients' receive buffers (in this process too) and the allocator keeping freed frames.
     const double grown_mb = (double(rss_end) - double(rss_warm)) / 1e6;
     MESSAGE("RSS growth after frame ", kWarm, ": ", grown_mb, " MB (a frame is ", kFrameMB, " MB)");
-    if (rss_warm > 0) CHECK(grown_mb < 8 * kFrameMB);
+    // Under AddressSanitizer freed blocks stay in its quarantine (256 MB by default), so the
+    // process grows by every frame freed whatever the server holds: the bound is checked only
+    // in builds without it (the buffer count above holds in every build).
+    if (rss_warm > 0 && !kAddressSanitizer) CHECK(grown_mb < 8 * kFrameMB);
     stuck.ctx.TryCancel();
   }
 
