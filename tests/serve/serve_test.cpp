@@ -53,6 +53,10 @@ sv::ServeOptions options(int frames) {
   return o;
 }
 
+// How long a test waits for a session to end after its clients are done, and how often it looks.
+constexpr std::chrono::seconds kSessionEndLimit{60};
+constexpr std::chrono::milliseconds kSessionEndPoll{5};
+
 // A server running its session on its own thread.
 struct Session {
   synmov::World world;
@@ -74,12 +78,25 @@ struct Session {
       } catch (...) {
         error = std::current_exception();
       }
+      done = true;
     });
   }
+  // Waits for the session to end, at most kSessionEndLimit: a session whose clients all went
+  // away early (a stream ended by its deadline, say) waits for new ones for good, so the test
+  // then stops the server and fails instead of hanging.
   void join() {
+    const auto until = std::chrono::steady_clock::now() + kSessionEndLimit;
+    while (!done && std::chrono::steady_clock::now() < until)
+      std::this_thread::sleep_for(kSessionEndPoll);
+    if (!done) {
+      FAIL_CHECK("the session did not end within " << kSessionEndLimit.count()
+                                                   << " s of its last client frame; stopped");
+      server.stop();
+    }
     if (thread.joinable()) thread.join();
     if (error) std::rethrow_exception(error);
   }
+  std::atomic<bool> done{false};
   ~Session() {
     server.stop();
     if (thread.joinable()) thread.join();
@@ -103,9 +120,10 @@ struct Viewer {
   pb::Subscribed subscribed;
   bool ok = false;
 
+  // `limit`: the stream's deadline, for the whole session it watches.
   Viewer(pb::Cameras::Stub& stub, const std::string& camera, std::vector<pb::Channel> channels,
-         pb::Mode mode = pb::LOCKSTEP) {
-    deadline(ctx);
+         pb::Mode mode = pb::LOCKSTEP, std::chrono::milliseconds limit = 20000ms) {
+    deadline(ctx, limit);
     pb::SubscribeRequest req;
     req.set_camera(camera);
     for (pb::Channel c : channels) req.add_channels(c);
@@ -619,9 +637,13 @@ TEST_SUITE("serve") {
     auto stuck_stub = pb::Cameras::NewStub(connect(s.address));  // its own connection
     auto stub = pb::Cameras::NewStub(connect(s.address));
     const std::string cam = s.world.scene().cameras[1].id;
-    Viewer stuck(*stuck_stub, cam, {pb::RGB, pb::DEPTH, pb::IDS}, pb::FREE_RUN);  // never reads
+    // 24 frames of 640x480 take about 45 s in an unoptimised build: the streams' deadlines are
+    // far past that (the default 20 s ended both streams mid-session there).
+    constexpr std::chrono::milliseconds kLimit = 240000ms;
+    Viewer stuck(*stuck_stub, cam, {pb::RGB, pb::DEPTH, pb::IDS}, pb::FREE_RUN,
+                 kLimit);  // never reads
     REQUIRE(stuck.ok);
-    Viewer v(*stub, cam, {pb::RGB, pb::DEPTH, pb::IDS});
+    Viewer v(*stub, cam, {pb::RGB, pb::DEPTH, pb::IDS}, pb::LOCKSTEP, kLimit);
     REQUIRE(v.ok);
     // RSS after kWarm frames (gRPC's and the allocator's pools warmed) and at the end.
     std::size_t rss_warm = 0;
@@ -633,7 +655,7 @@ TEST_SUITE("serve") {
       REQUIRE(ack(*stub, v.subscribed.subscription(), f.frame()).ok());
     }
     const std::size_t rss_end = resident_bytes();
-    CHECK(n == kFrames);
+    REQUIRE(n == kFrames);
     s.join();
     const sv::ServerStats st = s.server.stats();
     CHECK(st.max_buffers_held == 2);
