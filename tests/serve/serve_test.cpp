@@ -659,9 +659,12 @@ TEST_SUITE("serve") {
     s.join();
     const sv::ServerStats st = s.server.stats();
     CHECK(st.max_buffers_held == 2);
-    // The stuck client got at most a couple of frames written; the rest were replaced.
     CHECK(st.views[1].frames_delivered == std::uint64_t(2 * kFrames));
-    CHECK(st.views[1].frames_skipped >= std::uint64_t(kFrames / 2));
+    // Frames waiting for the stuck client were replaced by newer ones: a queueing server skips
+    // none. How many got through before its writes blocked depends on HTTP/2's flow-control
+    // window, which gRPC grows with the measured bandwidth-delay product: 6-7 in optimised
+    // builds, up to 13 in an unoptimised one (slower frames), so the bound is a quarter.
+    CHECK(st.views[1].frames_skipped >= std::uint64_t(kFrames / 4));
     // Growth from the warm point (gRPC's pools, the allocator's arenas and the stuck client's
     // HTTP/2 receive window filled) bounded by 8 frames' worth, 22 MB: a queue for the stuck
     // client would add (kFrames - kWarm) frames, 44 MB. Measured 6-12 MB; the slack covers both
